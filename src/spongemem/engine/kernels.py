@@ -1,0 +1,409 @@
+"""Force kernels: stretching, bending (inside rods and across welded junctions), Kelvin-Voigt
+viscosity, rod-rod capsule contact and contact with rigid bodies, all in one parallel pass.
+
+Work is split into ``C`` contiguous chunks (one per thread); each chunk adds into its own force
+buffer ``fbuf[c]`` so that no two threads write the same node, then the buffers are summed.
+Every kernel works on plain arrays in SI units.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from spongemem.engine.geometry import point_rect, point_seg_param
+
+# layout of the per-chunk statistics row
+E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK, N_SLIDE, \
+    GUARD_I, GUARD_J, MIN_DRATIO, BODY0 = range(15)
+
+# contact parameter vector
+CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD = range(6)
+
+
+@njit(cache=True, inline="always")
+def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
+    """Penalty normal force with damping and a Cundall-Strack tangential spring capped at mu Fn.
+
+    ``vn``, ``vt`` are the relative normal / tangential velocities (m/s), ``dut`` the relative
+    tangential displacement since the last evaluation (m).
+    Returns (Fn, Ft, xi, state, e_normal, e_tangential, d_friction, d_viscous). ``state`` is 1
+    when sticking and 2 when sliding; below the cap the tangential force is exactly -kt xi once
+    the contact is at rest (true stick, no creep).
+    """
+    fn = kn * delta - gn * vn
+    if fn < 0.0:
+        fn = 0.0
+    xi = xi + dut
+    cap = (muk if st == 2 else mus) * fn
+    fel = kt * xi
+    dfric = 0.0
+    dvisc = gn * vn * vn * dt
+    if abs(fel) > cap:
+        xnew = cap / kt if xi > 0.0 else -cap / kt
+        dfric = cap * abs(xi - xnew)
+        xi = xnew
+        ft = -kt * xi
+        st = 2
+    else:
+        ft = -fel - gt * vt
+        if ft > cap:
+            ft = cap
+        elif ft < -cap:
+            ft = -cap
+        dvisc += gt * vt * vt * dt
+        st = 1
+    return fn, ft, xi, st, 0.5 * kn * delta * delta, 0.5 * kt * xi * xi, dfric, dvisc
+
+
+@njit(cache=True, inline="always")
+def _add_at(fb, a, b, s, fx, fy):
+    fb[a, 0] += (1.0 - s) * fx
+    fb[a, 1] += (1.0 - s) * fy
+    fb[b, 0] += s * fx
+    fb[b, 1] += s * fy
+
+
+@njit(cache=True)
+def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
+    for q in range(lo, hi):
+        a, b = seg[q, 0], seg[q, 1]
+        dx, dy = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+        L = math.sqrt(dx * dx + dy * dy)
+        ux, uy = dx / L, dy / L
+        rate = (v[b, 0] - v[a, 0]) * ux + (v[b, 1] - v[a, 1]) * uy
+        ext = L - l0[q]
+        T = k[q] * ext + c[q] * rate
+        fb[a, 0] += T * ux
+        fb[a, 1] += T * uy
+        fb[b, 0] -= T * ux
+        fb[b, 1] -= T * uy
+        st[E_STRETCH] += 0.5 * k[q] * ext * ext
+        st[D_VISC] += c[q] * rate * rate * dt
+
+
+@njit(cache=True)
+def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
+    for q in range(lo, hi):
+        a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
+        e1x, e1y = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+        e2x, e2y = x[c, 0] - x[b, 0], x[c, 1] - x[b, 1]
+        # deviation from the rest turning angle, measured from e1 rotated by th0: it wraps only
+        # if the hinge is bent by pi away from rest, never at a turning angle of +-pi
+        cs, sn = math.cos(th0[q]), math.sin(th0[q])
+        rx, ry = cs * e1x - sn * e1y, sn * e1x + cs * e1y
+        dth = math.atan2(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
+        n1 = e1x * e1x + e1y * e1y
+        n2 = e2x * e2x + e2y * e2y
+        # d(theta)/dx for the three nodes (perp(e) = (-e_y, e_x))
+        gax, gay = -e1y / n1, e1x / n1
+        gcx, gcy = -e2y / n2, e2x / n2
+        gbx, gby = -gax - gcx, -gay - gcy
+        rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
+            + gcx * v[c, 0] + gcy * v[c, 1]
+        M = kb[q] * dth + cb[q] * rate
+        fb[a, 0] -= M * gax
+        fb[a, 1] -= M * gay
+        fb[b, 0] -= M * gbx
+        fb[b, 1] -= M * gby
+        fb[c, 0] -= M * gcx
+        fb[c, 1] -= M * gcy
+        st[E_BEND] += 0.5 * kb[q] * dth * dth
+        st[D_VISC] += cb[q] * rate * rate * dt
+
+
+@njit(cache=True)
+def _node_seg(x, xp, v, n, c, d, slot, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, gfrac,
+              hist_xi, hist_st, fb, st, dt, rmin):
+    """One node-segment contact (node n of segment i_n against segment c-d = j_s).
+
+    In 2D two segments that do not cross are closest at an endpoint of one of them, so the
+    contacts of two capsule chains are exactly their node-segment contacts; unlike a single
+    closest-point pair they stay continuous when the segments turn parallel."""
+    t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
+    qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
+    nx, ny = x[n, 0] - qx, x[n, 1] - qy
+    dist = math.sqrt(nx * nx + ny * ny)
+    if dist >= dc:
+        hist_xi[e, slot] = 0.0
+        hist_st[e, slot] = 0
+        return
+    if dist < gfrac * dc and st[GUARD_I] < 0.0:
+        st[GUARD_I] = i_n
+        st[GUARD_J] = j_s
+    ratio = dist / dc
+    if ratio < st[MIN_DRATIO]:
+        st[MIN_DRATIO] = ratio
+    nx /= dist
+    ny /= dist
+    tx, ty = -ny, nx
+    vrx = v[n, 0] - (1 - t) * v[c, 0] - t * v[d, 0]
+    vry = v[n, 1] - (1 - t) * v[c, 1] - t * v[d, 1]
+    dux = x[n, 0] - xp[n, 0] - (1 - t) * (x[c, 0] - xp[c, 0]) - t * (x[d, 0] - xp[d, 0])
+    duy = x[n, 1] - xp[n, 1] - (1 - t) * (x[c, 1] - xp[c, 1]) - t * (x[d, 1] - xp[d, 1])
+    delta = dc - dist
+    fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
+        delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
+        mus, muk, hist_xi[e, slot], hist_st[e, slot], dt)
+    hist_xi[e, slot] = xi
+    hist_st[e, slot] = s2
+    fx = fn * nx + ft * tx
+    fy = fn * ny + ft * ty
+    fb[n, 0] += fx
+    fb[n, 1] += fy
+    _add_at(fb, c, d, t, -fx, -fy)
+    st[E_CN] += en
+    st[E_CT] += et
+    st[D_FRIC] += dfr
+    st[D_VISC] += dvi
+    st[N_CONT] += 1.0
+    if s2 == 2:
+        st[N_SLIDE] += 1.0
+    else:
+        st[N_STICK] += 1.0
+    ovl = delta / rmin
+    if ovl > st[MAX_OVL]:
+        st[MAX_OVL] = ovl
+
+
+@njit(cache=True, inline="always")
+def _owns(x, n, c, d, seg_next_j):
+    """Whether the contact of node n with segment c-d is counted on this segment: not when n is
+    a node of it, not when the closest point is its end node and the rod goes on (the next
+    segment counts it), and a node-node touch only from the lower node index."""
+    if n == c or n == d:
+        return False
+    t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
+    if t >= 1.0:
+        if seg_next_j >= 0:
+            return False
+        return n < d
+    if t <= 0.0:
+        return n < c
+    return True
+
+
+@njit(cache=True)
+def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, owner, nb_ptr, nb_j, nb_dc, hist_xi,
+           hist_st, cp, fb, lo, hi, st, dt):
+    """Rod-rod contacts of the candidate pairs in rows lo..hi of the Verlet list. Each pair has
+    four history slots: start / end node of i on j, start / end node of j on i. A node is
+    tested only in the pairs of the one segment that owns it (``owner``), so a node shared by
+    several segments (inside a rod, at a junction) makes one contact, not several."""
+    kfac, ktr, zeta, mus, muk, gfrac = cp[CP_KN], cp[CP_KT], cp[CP_ZETA], cp[CP_MUS], \
+        cp[CP_MUK], cp[CP_GUARD]
+    for i in range(lo, hi):
+        a, b = seg[i, 0], seg[i, 1]
+        for e in range(nb_ptr[i], nb_ptr[i + 1]):
+            j = nb_j[e]
+            c, d = seg[j, 0], seg[j, 1]
+            Eeff = 2.0 * seg_E[i] * seg_E[j] / (seg_E[i] + seg_E[j])
+            kn = kfac * Eeff
+            kt = ktr * kn
+            meff = seg_m[i] * seg_m[j] / (seg_m[i] + seg_m[j])
+            gn = 2.0 * zeta * math.sqrt(kn * meff)
+            gt = 2.0 * zeta * math.sqrt(kt * meff)
+            dc = nb_dc[e]
+            rmin = min(seg_r[i], seg_r[j])
+            for slot in range(4):
+                if slot == 0:
+                    n, p, q, jn, js, own = a, c, d, seg_next[j], j, i
+                elif slot == 1:
+                    n, p, q, jn, js, own = b, c, d, seg_next[j], j, i
+                elif slot == 2:
+                    n, p, q, jn, js, own = c, a, b, seg_next[i], i, j
+                else:
+                    n, p, q, jn, js, own = d, a, b, seg_next[i], i, j
+                if owner[n] == own and _owns(x, n, p, q, jn):
+                    _node_seg(x, xp, v, n, p, q, slot, e, own, js, kn, kt, gn, gt, mus, muk, dc,
+                              gfrac, hist_xi, hist_st, fb, st, dt, rmin)
+                else:
+                    hist_xi[e, slot] = 0.0
+                    hist_st[e, slot] = 0
+
+
+@njit(cache=True, inline="always")
+def _body_contact(x, xp, v, n, c, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn, kt, gn,
+                  gt, mus, muk, hist, hst, hi_, hj_, fb, st, rr, dt):
+    """Contact of the rod point (1 - t) x[n] + t x[c] with a rigid body; n = c for a node.
+    (nx, ny) is the unit normal from the body to the rod, (bvx, bvy) the body velocity and
+    (bdx, bdy) its displacement since the last evaluation."""
+    nx /= dist
+    ny /= dist
+    tx, ty = -ny, nx
+    vrx = (1 - t) * v[n, 0] + t * v[c, 0] - bvx
+    vry = (1 - t) * v[n, 1] + t * v[c, 1] - bvy
+    dux = (1 - t) * (x[n, 0] - xp[n, 0]) + t * (x[c, 0] - xp[c, 0]) - bdx
+    duy = (1 - t) * (x[n, 1] - xp[n, 1]) + t * (x[c, 1] - xp[c, 1]) - bdy
+    fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
+        delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
+        mus, muk, hist[hi_, hj_], hst[hi_, hj_], dt)
+    hist[hi_, hj_] = xi
+    hst[hi_, hj_] = s2
+    fx, fy = fn * nx + ft * tx, fn * ny + ft * ty
+    _add_at(fb, n, c, t, fx, fy)
+    st[body] -= fx
+    st[body + 1] -= fy
+    st[E_CN] += en
+    st[E_CT] += et
+    st[D_FRIC] += dfr
+    st[D_VISC] += dvi
+    ovl = delta / rr
+    if ovl > st[MAX_OVL]:
+        st[MAX_OVL] = ovl
+
+
+@njit(cache=True)
+def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, st, dt):
+    """Node-plane contacts: a capsule chain touches a half-plane first at its nodes.
+
+    pl[p] = (px, py, nx, ny, dux, duy, vx, vy): a point on the plane, its unit normal into the
+    sample, its displacement since the last evaluation and its velocity."""
+    kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
+    for n in range(lo, hi):
+        for p in range(pl.shape[0]):
+            nx, ny = pl[p, 2], pl[p, 3]
+            gap = (x[n, 0] - pl[p, 0]) * nx + (x[n, 1] - pl[p, 1]) * ny
+            delta = node_r[n] - gap
+            if delta <= 0.0:
+                hist[n, p] = 0.0
+                hst[n, p] = 0
+                continue
+            kn = 2.0 * kfac * node_E[n]   # rigid wall: only the rod deforms
+            kt = ktr * kn
+            gn = 2.0 * zeta * math.sqrt(kn * m[n])
+            gt = 2.0 * zeta * math.sqrt(kt * m[n])
+            _body_contact(x, xp, v, n, n, 0.0, nx, ny, 1.0, delta, BODY0 + 2 * p, pl[p, 6],
+                          pl[p, 7], pl[p, 4], pl[p, 5], kn, kt, gn, gt, pl_mu[p, 0], pl_mu[p, 1],
+                          hist, hst, n, p, fb, st, node_r[n], dt)
+
+
+@njit(cache=True)
+def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, ind, ind_mu,
+               hist, hst, histn, hstn, cp, fb, slo, shi, nlo, nhi, st, body0, dt):
+    """Rod-indenter contacts. ind[k] = (type, cx, cy, size, height, dux, duy, vx, vy), with
+    (dux, duy) the body's displacement since the last evaluation. Type 0 is a cylinder of radius
+    ``size`` centred at (cx, cy), met by each segment at its closest point. Type 1 is a flat
+    punch of half-width ``size`` whose bottom face centre is (cx, cy), rising ``height``: its
+    faces meet the nodes, its two lower corners the segment interiors (both continuous)."""
+    kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
+    K = ind.shape[0]
+    for k in range(K):
+        cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
+        bdx, bdy, bvx, bvy = ind[k, 5], ind[k, 6], ind[k, 7], ind[k, 8]
+        mus, muk = ind_mu[k, 0], ind_mu[k, 1]
+        body = body0 + 2 * k
+        for i in range(slo, shi):
+            a, b = seg[i, 0], seg[i, 1]
+            kn = 2.0 * kfac * seg_E[i]
+            kt = ktr * kn
+            gn = 2.0 * zeta * math.sqrt(kn * seg_m[i])
+            gt = 2.0 * zeta * math.sqrt(kt * seg_m[i])
+            for slot in range(2):
+                if ind[k, 0] == 0.0:
+                    if slot == 1:
+                        break
+                    px, py, rad = cx, cy, size + seg_r[i]
+                else:
+                    px, py, rad = cx - size if slot == 0 else cx + size, cy, seg_r[i]
+                t = point_seg_param(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+                qx = x[a, 0] + t * (x[b, 0] - x[a, 0])
+                qy = x[a, 1] + t * (x[b, 1] - x[a, 1])
+                nx, ny = qx - px, qy - py
+                dist = math.sqrt(nx * nx + ny * ny)
+                delta = rad - dist
+                skip = (t >= 1.0 and seg_next[i] >= 0) if ind[k, 0] == 0.0 else \
+                    (t <= 0.0 or t >= 1.0 or qy < cy)
+                if delta <= 0.0 or skip or dist <= 0.0:
+                    hist[i, k, slot] = 0.0
+                    hst[i, k, slot] = 0
+                    continue
+                _body_contact(x, xp, v, a, b, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy,
+                              kn, kt, gn, gt, mus, muk, hist[:, k, :], hst[:, k, :], i, slot, fb,
+                              st, seg_r[i], dt)
+        if ind[k, 0] != 1.0:
+            continue
+        for n in range(nlo, nhi):
+            qx, qy = point_rect(x[n, 0], x[n, 1], cx - size, cy, cx + size, cy + ind[k, 4])
+            nx, ny = x[n, 0] - qx, x[n, 1] - qy
+            dist = math.sqrt(nx * nx + ny * ny)
+            delta = node_r[n] - dist
+            if delta <= 0.0 or dist <= 0.0:
+                histn[n, k] = 0.0
+                hstn[n, k] = 0
+                continue
+            kn = 2.0 * kfac * node_E[n]
+            kt = ktr * kn
+            gn = 2.0 * zeta * math.sqrt(kn * m[n])
+            gt = 2.0 * zeta * math.sqrt(kt * m[n])
+            _body_contact(x, xp, v, n, n, 0.0, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn,
+                          kt, gn, gt, mus, muk, histn, hstn, n, k, fb, st, node_r[n], dt)
+
+
+@njit(parallel=True, cache=True)
+def compute_forces(x, xp, v, dt, f, fbuf, stats,
+                   m, m_grav, gvec, fext, node_r, node_E, eta,
+                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, owner,
+                   hinge, h_th0, h_k, h_c,
+                   nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
+                   pl, pl_mu, hist_pl, hst_pl,
+                   ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
+    """Total force on every node (N) into ``f`` and per-chunk statistics into ``stats``.
+
+    ``xp`` are the positions at the previous evaluation: tangential springs follow the actual
+    relative displacement, so history stays exact for any integrator or minimiser.
+
+    ``stats`` rows hold energies (J), dissipation increments over ``dt`` (J), contact counts,
+    the guard's first offending pair and body reaction forces (N); see the ``E_*`` indices.
+    """
+    C = fbuf.shape[0]
+    N = x.shape[0]
+    S = seg.shape[0]
+    H = hinge.shape[0]
+    P = pl.shape[0]
+    for c in prange(C):
+        fb = fbuf[c]
+        st = stats[c]
+        fb[:, :] = 0.0
+        st[:] = 0.0
+        st[GUARD_I] = -1.0
+        st[GUARD_J] = -1.0
+        st[MIN_DRATIO] = 1e300
+        slo, shi = (S * c) // C, (S * (c + 1)) // C
+        _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
+        _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
+        _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, owner, nb_ptr, nb_j, nb_dc, hist_xi,
+               hist_st, cp, fb, slo, shi, st, dt)
+        _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, (N * c) // C,
+                (N * (c + 1)) // C, st, dt)
+        if ind.shape[0] > 0:
+            _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, ind, ind_mu,
+                       hist_in, hst_in, hist_inn, hst_inn, cp, fb, slo, shi, (N * c) // C,
+                       (N * (c + 1)) // C, st, BODY0 + 2 * P, dt)
+    gx, gy = gvec[0], gvec[1]
+    egrav = 0.0
+    dglob = 0.0
+    for n in prange(N):
+        fx = m_grav[n] * gx + fext[n, 0] - eta * m[n] * v[n, 0]
+        fy = m_grav[n] * gy + fext[n, 1] - eta * m[n] * v[n, 1]
+        for c in range(C):
+            fx += fbuf[c, n, 0]
+            fy += fbuf[c, n, 1]
+        f[n, 0] = fx
+        f[n, 1] = fy
+        egrav += -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
+        dglob += eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
+    stats[0, E_GRAV] += egrav
+    stats[0, D_VISC] += dglob
+
+
+def reduce_stats(stats: np.ndarray) -> np.ndarray:
+    """Combine per-chunk statistics: sums, except max overlap, min distance and the guard."""
+    out = stats.sum(axis=0)
+    out[MAX_OVL] = stats[:, MAX_OVL].max()
+    out[MIN_DRATIO] = stats[:, MIN_DRATIO].min()
+    hit = np.nonzero(stats[:, GUARD_I] >= 0)[0]
+    out[GUARD_I] = stats[hit[0], GUARD_I] if len(hit) else -1.0
+    out[GUARD_J] = stats[hit[0], GUARD_J] if len(hit) else -1.0
+    return out

@@ -1,0 +1,138 @@
+"""Analytic references for the rod mechanics, collected in one place.
+
+- Euler buckling of a single rod, pinned-pinned pi^2 EI/L^2 and clamped-clamped 4 pi^2 EI/L^2,
+  with the discretisation error falling as the segment count doubles;
+- elastica post-buckling P/Pc = 1 + d/(2L) + (9/32)(d/L)^2 (d the inextensible end-shortening);
+- Gibson-Ashby small-strain modulus of a regular honeycomb, E* b = 27.7 EI/l^3 (from
+  E* = 2.31 E_s (t/l)^3 with E_s b t^3/12 = EI), in both orientations, and Poisson's ratio 1.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import spongemem as sm
+from spongemem.engine import Contact, Simulation
+from spongemem.engine.linear import solve_displacements, stiffness_matrix
+
+E = 1e6
+LROD = 1e-2
+
+
+def _rod_sim(n, clamped):
+    r = LROD / 100
+    g = 1 if clamped else 0
+    net = sm.single_rod(LROD, r=r, segments=n, material=sm.Material(E=E), y=0.01, ghosts=g)
+    sim = Simulation(net, floor=None, plates=False, gravity=0.0)
+    s = net.nodes[:, 0] - net.nodes[g, 0]
+    shape = 1 - np.cos(2 * math.pi * s / LROD) if clamped else np.sin(math.pi * s / LROD)
+    sim.x[:, 1] += 1e-4 * LROD * shape          # imperfection selecting the first mode
+    N = net.n_nodes
+    if clamped:
+        left, right = [0, 1], [N - 1, N - 2]
+        sim.clamp(1, 0)
+        sim.clamp(N - 2, N - 1)
+    else:
+        left, right = [0], [N - 1]
+        sim.fix(left)
+        sim.fix(right)
+    EI = E * math.pi * r**4 / 4
+    Pc = (4 if clamped else 1) * math.pi**2 * EI / LROD**2
+    inner = slice(g, N - g)
+    return sim, right, inner, Pc
+
+
+def _load_at(sim, right, inner, Pc, d):
+    """Axial load P (N) and inextensible end-shortening ratio at imposed shortening d*L."""
+    sim.x[right, 0] = sim.network.nodes[right, 0] - d * LROD
+    res = sim.relax(ftol=1e-9 * Pc, max_iter=500_000)
+    assert res.converged
+    P = float(sim.f[right, 0].sum())
+    p = sim.x[inner]
+    arc = np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))
+    chord = np.linalg.norm(p[-1] - p[0])
+    return P, 1 - chord / arc
+
+
+def _elastica(db):
+    return 1 + db / 2 + 9 / 32 * db**2
+
+
+@pytest.mark.parametrize("clamped", [False, True], ids=["pinned", "clamped"])
+def test_euler_load_converges(clamped):
+    errors = []
+    for n in (8, 16, 32):
+        sim, right, inner, Pc = _rod_sim(n, clamped)
+        P, db = _load_at(sim, right, inner, Pc, 0.01)
+        # remove the (tiny) post-buckling rise to estimate the critical load itself
+        errors.append(abs(P / _elastica(db) / Pc - 1))
+    print("relative error of Pc for n = 8, 16, 32:", errors)
+    assert errors[-1] < 0.01, errors
+    # second-order discretisation: each doubling cuts the error at least by 2.5
+    assert errors[1] < errors[0] / 2.5 and errors[2] < errors[1] / 2.5, errors
+
+
+def test_post_buckling_elastica():
+    sim, right, inner, Pc = _rod_sim(64, clamped=False)
+    for d in (0.01, 0.02, 0.035, 0.05):
+        P, db = _load_at(sim, right, inner, Pc, d)
+        assert abs(P / Pc / _elastica(db) - 1) < 0.005, (d, P / Pc, _elastica(db))
+
+
+def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02):
+    """Small-strain response of a honeycomb squeezed between frictionless plates: the plate
+    nodes are held in x and free in y, the solve is the engine's own tangent stiffness."""
+    l = 1e-3
+    r = r_over_l * l
+    net = sm.honeycomb(nx, ny, l=l, r=r, segments=segments, orientation=orientation,
+                       material=sm.Material(E=E))
+    sim = Simulation(net, contact=Contact(mu=0.0), floor=None, plates=False, gravity=0.0)
+    K = stiffness_matrix(sim)
+    X, L0, H, eps = net.nodes, net.width, net.height, 1e-4
+    left = np.nonzero(X[:, 0] < 1.01 * r)[0]
+    right = np.nonzero(X[:, 0] > L0 - 1.01 * r)[0]
+    pres = {2 * i: eps * L0 / 2 for i in left}
+    pres.update({2 * i: -eps * L0 / 2 for i in right})
+    pres[2 * left[0] + 1] = 0.0
+    u, reac = solve_displacements(K, pres)
+    u = u.reshape(-1, 2)
+    centre = ((X[:, 0] > 0.3 * L0) & (X[:, 0] < 0.7 * L0) & (X[:, 1] > 0.3 * H)
+              & (X[:, 1] < 0.7 * H))
+    junction = np.zeros(net.n_nodes, bool)
+    junction[net.junction_node] = True
+    sel = centre & junction
+    A = np.c_[X[sel], np.ones(sel.sum())]
+    exx = np.linalg.lstsq(A, u[sel, 0], rcond=None)[0][0]
+    eyy = np.linalg.lstsq(A, u[sel, 1], rcond=None)[0][1]
+    EI = E * math.pi * r**4 / 4
+    if orientation == "y":
+        # every zigzag chain along x carries the same force (vertical rods carry none), so the
+        # plate force over the height is the stress of the centre too
+        sigma_b = -reac[2 * right].sum() / H
+    else:
+        # centre stress from the tension of the centre's axial rods, one per sqrt(3) l
+        md = sim.model
+        x1 = X + u
+        seg = md.seg
+        d0 = X[seg[:, 1]] - X[seg[:, 0]]
+        mid = 0.5 * (X[seg[:, 0]] + X[seg[:, 1]])
+        axial = ((np.abs(d0[:, 1]) < 1e-9 * l) & (mid[:, 0] > 0.3 * L0) & (mid[:, 0] < 0.7 * L0)
+                 & (mid[:, 1] > 0.3 * H) & (mid[:, 1] < 0.7 * H))
+        T = md.seg_k * (np.linalg.norm(x1[seg[:, 1]] - x1[seg[:, 0]], axis=1) - md.seg_l0)
+        sigma_b = -T[axial].mean() / (math.sqrt(3) * l)
+    Eb = sigma_b / (-exx)
+    return Eb / (27.7 * EI / l**3), -eyy / exx
+
+
+@pytest.mark.parametrize("orientation", ["x", "y"])
+def test_gibson_ashby_modulus_and_poisson(orientation):
+    ratio, nu = _honeycomb_modulus(orientation)
+    assert abs(ratio - 1) < 0.05, ratio
+    assert abs(nu - 1) < 0.10, nu
+
+
+def test_modulus_check_can_fail():
+    """The same measurement on a coarse rod discretisation misses Gibson-Ashby by more than the
+    tolerance, so the check above is not vacuous."""
+    ratio, _ = _honeycomb_modulus("y", nx=8, ny=8, segments=2, r_over_l=0.05)
+    assert abs(ratio - 1) > 0.05

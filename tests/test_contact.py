@@ -1,0 +1,116 @@
+"""Coulomb stick and slip of the Cundall-Strack contact law, against floor, rod and indenter.
+
+True stick: below mu F_n the contact point must not creep, i.e. the tangential displacement
+stays at the elastic value F_t / k_t of the tangential spring, whatever the duration.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from spongemem import Material
+from spongemem.engine import Contact, Floor, Indenter, Simulation
+from spongemem.network import from_graph
+
+L = 1e-3          # segment length, m
+R = 5e-5          # rod radius, m
+MU = 0.5
+FN = 1e-5         # normal load, N
+MAT = Material(E=1e6)
+
+
+def _net(points, edges):
+    return from_graph(np.array(points, float), np.array(edges), rod_length=L, segments=1,
+                      radius=R, material=MAT, width=10 * L, height=10 * L)
+
+
+def _case(kind):
+    """Build the set-up; returns (sim, loaded nodes, tangent unit vector, k_t per loaded node).
+
+    Every rod here is one segment long except the rigidly held base rod of the "rod" case."""
+    c = Contact(mu=MU, damping=0.3)
+    b = 2 * R
+    if kind == "floor":                  # a segment lying on the floor
+        net = _net([(2 * L, R), (3 * L, R)], [(0, 1)])
+        sim = Simulation(net, contact=c, floor=Floor(mu=MU), plates=False, gravity=0.0)
+        nodes = list(net.rod(0))
+        kt = c.tangential * 2 * c.stiffness * MAT.E * b
+    elif kind == "rod":                  # a vertical segment standing on a fixed rod
+        net = _net([(0, 3 * L), (4 * L, 3 * L), (2 * L, 3 * L + 2 * R), (2 * L, 4 * L + 2 * R)],
+                   [(0, 1), (2, 3)])
+        sim = Simulation(net, contact=c, floor=None, plates=False, gravity=0.0)
+        sim.fix(net.rod(0))              # the base rod is rigidly held, all its nodes
+        nodes = [int(net.rod(1)[0])]
+        kt = c.tangential * c.stiffness * MAT.E * b
+    else:                                # a vertical segment pushed up against an indenter
+        shape = "flat" if kind == "indenter" else "round"
+        ind = Indenter(2 * L, 3 * L + R, shape=shape, diameter=2 * L, width=2 * L, mu=MU)
+        net = _net([(2 * L, 2 * L), (2 * L, 3 * L)], [(0, 1)])
+        sim = Simulation(net, contact=c, floor=None, plates=False, gravity=0.0, indenters=[ind])
+        nodes = [int(net.rod(0)[-1])]
+        kt = c.tangential * 2 * c.stiffness * MAT.E * b
+    return sim, nodes, np.array([1.0, 0.0]), kt
+
+
+@pytest.mark.parametrize("kind", ["floor", "rod", "indenter", "round"])
+def test_true_stick_below_cap(kind):
+    sim, nodes, t, kt = _case(kind)
+    # a free segment standing on a contact can swing like a pendulum, and its inertial forces
+    # would load the contact; mass-proportional damping (zero at rest) lets it settle
+    sim.damping = 1e-3 / sim.dt
+    n = len(nodes)
+    sim.fext[nodes] = normal_load(kind) * FN / n
+    sim.relax(ftol=1e-6 * FN)
+    x0 = sim.x[nodes].copy()
+    ft = 0.99 * MU * FN
+    ramp = 20_000
+    for k in range(200):                 # slow ramp of the tangential load
+        sim.fext[nodes] = normal_load(kind) * FN / n + t * ft * (k + 1) / 200 / n
+        sim.run(ramp // 200)
+    slips = []
+    for _ in range(10):                  # hold for 1e5 steps
+        sim.run(10_000)
+        u = (sim.x[nodes] - x0) @ t
+        slips.append(np.max(np.abs(u - ft / n / kt)))
+    if kind == "round":
+        # on a curved surface the tangent turns as the spring stretches, so the x-displacement
+        # differs from F_t / k_t by a geometric ~F_n F_t / (k_t^2 R); what must not happen is creep
+        assert max(slips) < 1e-8 * L
+        slips = [abs(s - slips[0]) for s in slips]
+    assert max(slips) < 1e-9 * L, (kind, slips)
+    # the contact really carries the tangential load and sticks
+    assert sim.contact_summary()["sliding"] == 0
+
+
+def normal_load(kind):
+    return np.array([0.0, 1.0]) if kind in ("indenter", "round") else np.array([0.0, -1.0])
+
+
+@pytest.mark.parametrize("kind", ["floor", "rod", "indenter"])
+def test_slides_above_cap(kind):
+    sim, nodes, t, kt = _case(kind)
+    n = len(nodes)
+    sim.fext[nodes] = normal_load(kind) * FN / n
+    sim.relax(ftol=1e-6 * FN)
+    x0 = sim.x[nodes].copy()
+    sim.fext[nodes] += t * 1.01 * MU * FN / n
+    sim.run(20_000)
+    u = float(np.mean((sim.x[nodes] - x0) @ t))
+    # far beyond the elastic displacement: it slides
+    assert u > 100 * MU * FN / n / kt, (kind, u)
+
+
+def test_history_rotates_and_drops():
+    """A sticking rod-rod contact keeps its spring while the contact point moves along the
+    segments and the normal turns, and the history is dropped when the contact opens."""
+    sim, nodes, t, kt = _case("rod")
+    sim.fext[nodes] = np.array([0.0, -FN]) + t * 0.5 * MU * FN
+    sim.run(20_000)
+    pairs, state, xi = sim.neighbors.pairs_in_contact()
+    assert len(pairs) == 1 and state[0] == 1
+    assert abs(abs(xi[0]) * kt - 0.5 * MU * FN) < 1e-3 * MU * FN
+    sim.fext[nodes] = np.array([0.0, 5 * FN])   # pull it off
+    sim.run(5_000)
+    pairs, state, xi = sim.neighbors.pairs_in_contact()
+    assert len(pairs) == 0
+    assert np.all(sim.neighbors.xi == 0.0)
