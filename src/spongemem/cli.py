@@ -36,9 +36,9 @@ def _fail(msg: str, code: int):
 @app.command()
 def demo(gamma: float = typer.Option(0.5, help="Plate strain gamma of the plastic state, in [0, 0.9)."),
          mu: float = typer.Option(0.5, help="Friction coefficient (rods, plates, floor, indenter), >= 0."),
-         depth: float = typer.Option(2.0, help="Indentation depth I_c in rod lengths, > 0."),
-         nx: int = typer.Option(12, help="Honeycomb cells along x, >= 2."),
-         ny: int = typer.Option(6, help="Honeycomb cells vertically, >= 2.")):
+         depth: float = typer.Option(1.5, help="Indentation depth I_c in rod lengths, > 0."),
+         nx: int = typer.Option(10, help="Honeycomb cells along x, >= 2."),
+         ny: int = typer.Option(5, help="Honeycomb cells vertically, >= 2.")):
     """Compress the default network, indent it once, withdraw, print the force and the dent."""
     from rich.console import Console
     from rich.progress import Progress

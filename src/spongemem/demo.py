@@ -37,8 +37,8 @@ def surface_profile(x: np.ndarray, r: np.ndarray, edges: np.ndarray) -> np.ndarr
     return h
 
 
-def run_demo(nx: int = 16, ny: int = 8, gamma: float = 0.5, depth_rods: float = 2.0,
-             mu: float = 0.5, steps: int = 10, progress=None) -> DemoResult:
+def run_demo(nx: int = 10, ny: int = 5, gamma: float = 0.5, depth_rods: float = 1.5,
+             mu: float = 0.5, steps: int = 4, progress=None) -> DemoResult:
     """Compress to ``gamma``, indent a cylinder (diameter 2 l) by ``depth_rods`` rod lengths,
     withdraw, and measure F_ind(I), I_d (force) and I_d (surface). SI units throughout."""
     require(0 <= gamma < 0.9, "gamma", f"must be in [0, 0.9), got {gamma}")
@@ -49,7 +49,7 @@ def run_demo(nx: int = 16, ny: int = 8, gamma: float = 0.5, depth_rods: float = 
     sim = Simulation(net, contact=Contact(mu=mu), floor=Floor(mu=mu))
     tick = progress or (lambda *a: None)
     sim.relax()
-    n_c = max(1, int(math.ceil(gamma / 0.02)))
+    n_c = max(1, int(math.ceil(gamma / 0.05)))
     for k in range(1, n_c + 1):
         sim.set_gamma(gamma * k / n_c)
         sim.relax()

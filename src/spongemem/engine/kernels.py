@@ -35,11 +35,12 @@ def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
     fn = kn * delta - gn * vn
     if fn < 0.0:
         fn = 0.0
+    # energy taken out by the normal dashpot: the part of fn that is not the spring's
+    dvisc = (kn * delta - fn) * vn * dt
     xi = xi + dut
     cap = (muk if st == 2 else mus) * fn
     fel = kt * xi
     dfric = 0.0
-    dvisc = gn * vn * vn * dt
     if abs(fel) > cap:
         xnew = cap / kt if xi > 0.0 else -cap / kt
         dfric = cap * abs(xi - xnew)
@@ -52,7 +53,7 @@ def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
             ft = cap
         elif ft < -cap:
             ft = -cap
-        dvisc += gt * vt * vt * dt
+        dvisc -= (ft + fel) * vt * dt
         st = 1
     return fn, ft, xi, st, 0.5 * kn * delta * delta, 0.5 * kt * xi * xi, dfric, dvisc
 
@@ -85,13 +86,14 @@ def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
 
 @njit(cache=True)
 def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
+    # th0 holds (cos, sin) of each rest turning angle
     for q in range(lo, hi):
         a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
         e1x, e1y = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
         e2x, e2y = x[c, 0] - x[b, 0], x[c, 1] - x[b, 1]
         # deviation from the rest turning angle, measured from e1 rotated by th0: it wraps only
         # if the hinge is bent by pi away from rest, never at a turning angle of +-pi
-        cs, sn = math.cos(th0[q]), math.sin(th0[q])
+        cs, sn = th0[q, 0], th0[q, 1]
         rx, ry = cs * e1x - sn * e1y, sn * e1x + cs * e1y
         dth = math.atan2(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
         n1 = e1x * e1x + e1y * e1y
@@ -114,20 +116,20 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
 
 
 @njit(cache=True)
-def _node_seg(x, xp, v, n, c, d, slot, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, gfrac,
-              hist_xi, hist_st, fb, st, dt, rmin):
+def _node_seg(x, xp, v, n, c, d, t, w, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E, seg_m, mus,
+              muk, dc, gfrac, hist_xi, hist_st, fb, st, dt, rmin):
     """One node-segment contact (node n of segment i_n against segment c-d = j_s).
 
     In 2D two segments that do not cross are closest at an endpoint of one of them, so the
     contacts of two capsule chains are exactly their node-segment contacts; unlike a single
     closest-point pair they stay continuous when the segments turn parallel."""
-    t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
     qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
     nx, ny = x[n, 0] - qx, x[n, 1] - qy
     dist = math.sqrt(nx * nx + ny * ny)
     if dist >= dc:
-        hist_xi[e, slot] = 0.0
-        hist_st[e, slot] = 0
+        if hist_st[e, slot] != 0:
+            hist_xi[e, slot] = 0.0
+            hist_st[e, slot] = 0
         return
     if dist < gfrac * dc and st[GUARD_I] < 0.0:
         st[GUARD_I] = i_n
@@ -143,6 +145,12 @@ def _node_seg(x, xp, v, n, c, d, slot, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc
     dux = x[n, 0] - xp[n, 0] - (1 - t) * (x[c, 0] - xp[c, 0]) - t * (x[d, 0] - xp[d, 0])
     duy = x[n, 1] - xp[n, 1] - (1 - t) * (x[c, 1] - xp[c, 1]) - t * (x[d, 1] - xp[d, 1])
     delta = dc - dist
+    Eeff = 2.0 * seg_E[i_n] * seg_E[j_s] / (seg_E[i_n] + seg_E[j_s])
+    kn = w * kfac * Eeff
+    kt = ktr * kn
+    meff = seg_m[i_n] * seg_m[j_s] / (seg_m[i_n] + seg_m[j_s])
+    gn = 2.0 * zeta * math.sqrt(kn * meff)
+    gt = 2.0 * zeta * math.sqrt(kt * meff)
     fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
         delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
         mus, muk, hist_xi[e, slot], hist_st[e, slot], dt)
@@ -168,29 +176,28 @@ def _node_seg(x, xp, v, n, c, d, slot, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc
 
 
 @njit(cache=True, inline="always")
-def _owns(x, n, c, d, seg_next_j):
-    """Whether the contact of node n with segment c-d is counted on this segment: not when n is
-    a node of it, not when the closest point is its end node and the rod goes on (the next
-    segment counts it), and a node-node touch only from the lower node index."""
+def _weight(n, c, d, t, deg):
+    """Share of the node-segment contact of node n with segment c-d (closest at t) that this
+    segment carries: 0 if n is one of its nodes; where the closest point is an end node shared
+    by ``deg`` segments, each of them meets n at that same point, so each carries 1/deg. The
+    sum over segments is one contact, and it stays continuous as n slides past a node."""
     if n == c or n == d:
-        return False
-    t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-    if t >= 1.0:
-        if seg_next_j >= 0:
-            return False
-        return n < d
+        return 0.0
     if t <= 0.0:
-        return n < c
-    return True
+        return 1.0 / deg[c]
+    if t >= 1.0:
+        return 1.0 / deg[d]
+    return 1.0
 
 
 @njit(cache=True)
-def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, owner, nb_ptr, nb_j, nb_dc, hist_xi,
+def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, deg, owner, nb_ptr, nb_j, nb_dc, hist_xi,
            hist_st, cp, fb, lo, hi, st, dt):
     """Rod-rod contacts of the candidate pairs in rows lo..hi of the Verlet list. Each pair has
     four history slots: start / end node of i on j, start / end node of j on i. A node is
     tested only in the pairs of the one segment that owns it (``owner``), so a node shared by
-    several segments (inside a rod, at a junction) makes one contact, not several."""
+    several segments (inside a rod, at a junction) makes one contact, not several; a contact
+    at a shared node of the other segment is split between its ``deg`` segments."""
     kfac, ktr, zeta, mus, muk, gfrac = cp[CP_KN], cp[CP_KT], cp[CP_ZETA], cp[CP_MUS], \
         cp[CP_MUK], cp[CP_GUARD]
     for i in range(lo, hi):
@@ -198,27 +205,26 @@ def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, owner, nb_ptr, nb_j, nb
         for e in range(nb_ptr[i], nb_ptr[i + 1]):
             j = nb_j[e]
             c, d = seg[j, 0], seg[j, 1]
-            Eeff = 2.0 * seg_E[i] * seg_E[j] / (seg_E[i] + seg_E[j])
-            kn = kfac * Eeff
-            kt = ktr * kn
-            meff = seg_m[i] * seg_m[j] / (seg_m[i] + seg_m[j])
-            gn = 2.0 * zeta * math.sqrt(kn * meff)
-            gt = 2.0 * zeta * math.sqrt(kt * meff)
             dc = nb_dc[e]
             rmin = min(seg_r[i], seg_r[j])
             for slot in range(4):
                 if slot == 0:
-                    n, p, q, jn, js, own = a, c, d, seg_next[j], j, i
+                    n, p, q, js, own = a, c, d, j, i
                 elif slot == 1:
-                    n, p, q, jn, js, own = b, c, d, seg_next[j], j, i
+                    n, p, q, js, own = b, c, d, j, i
                 elif slot == 2:
-                    n, p, q, jn, js, own = c, a, b, seg_next[i], i, j
+                    n, p, q, js, own = c, a, b, i, j
                 else:
-                    n, p, q, jn, js, own = d, a, b, seg_next[i], i, j
-                if owner[n] == own and _owns(x, n, p, q, jn):
-                    _node_seg(x, xp, v, n, p, q, slot, e, own, js, kn, kt, gn, gt, mus, muk, dc,
-                              gfrac, hist_xi, hist_st, fb, st, dt, rmin)
-                else:
+                    n, p, q, js, own = d, a, b, i, j
+                if owner[n] == own:
+                    t = point_seg_param(x[n, 0], x[n, 1], x[p, 0], x[p, 1], x[q, 0], x[q, 1])
+                    w = _weight(n, p, q, t, deg)
+                    if w > 0.0:
+                        _node_seg(x, xp, v, n, p, q, t, w, slot, e, own, js, kfac, ktr, zeta,
+                                  seg_E, seg_m, mus, muk, dc, gfrac, hist_xi, hist_st, fb, st, dt,
+                                  rmin)
+                        continue
+                if hist_st[e, slot] != 0:
                     hist_xi[e, slot] = 0.0
                     hist_st[e, slot] = 0
 
@@ -280,7 +286,7 @@ def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, s
 
 
 @njit(cache=True)
-def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, ind, ind_mu,
+def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
                hist, hst, histn, hstn, cp, fb, slo, shi, nlo, nhi, st, body0, dt):
     """Rod-indenter contacts. ind[k] = (type, cx, cy, size, height, dux, duy, vx, vy), with
     (dux, duy) the body's displacement since the last evaluation. Type 0 is a cylinder of radius
@@ -296,10 +302,6 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, 
         body = body0 + 2 * k
         for i in range(slo, shi):
             a, b = seg[i, 0], seg[i, 1]
-            kn = 2.0 * kfac * seg_E[i]
-            kt = ktr * kn
-            gn = 2.0 * zeta * math.sqrt(kn * seg_m[i])
-            gt = 2.0 * zeta * math.sqrt(kt * seg_m[i])
             for slot in range(2):
                 if ind[k, 0] == 0.0:
                     if slot == 1:
@@ -313,12 +315,18 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, 
                 nx, ny = qx - px, qy - py
                 dist = math.sqrt(nx * nx + ny * ny)
                 delta = rad - dist
-                skip = (t >= 1.0 and seg_next[i] >= 0) if ind[k, 0] == 0.0 else \
-                    (t <= 0.0 or t >= 1.0 or qy < cy)
-                if delta <= 0.0 or skip or dist <= 0.0:
+                if ind[k, 0] == 0.0:   # split a contact at a shared node among its segments
+                    w = 1.0 / deg[a] if t <= 0.0 else (1.0 / deg[b] if t >= 1.0 else 1.0)
+                else:                  # corner on a segment interior; nodes meet the faces
+                    w = 0.0 if (t <= 0.0 or t >= 1.0 or qy < cy) else 1.0
+                if delta <= 0.0 or w == 0.0 or dist <= 0.0:
                     hist[i, k, slot] = 0.0
                     hst[i, k, slot] = 0
                     continue
+                kn = 2.0 * w * kfac * seg_E[i]
+                kt = ktr * kn
+                gn = 2.0 * zeta * math.sqrt(kn * seg_m[i])
+                gt = 2.0 * zeta * math.sqrt(kt * seg_m[i])
                 _body_contact(x, xp, v, a, b, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy,
                               kn, kt, gn, gt, mus, muk, hist[:, k, :], hst[:, k, :], i, slot, fb,
                               st, seg_r[i], dt)
@@ -344,7 +352,7 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, 
 @njit(parallel=True, cache=True)
 def compute_forces(x, xp, v, dt, f, fbuf, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
-                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, owner,
+                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, deg, owner,
                    hinge, h_th0, h_k, h_c,
                    nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl,
@@ -373,12 +381,12 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
         slo, shi = (S * c) // C, (S * (c + 1)) // C
         _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
         _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
-        _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, owner, nb_ptr, nb_j, nb_dc, hist_xi,
+        _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, deg, owner, nb_ptr, nb_j, nb_dc, hist_xi,
                hist_st, cp, fb, slo, shi, st, dt)
         _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, (N * c) // C,
                 (N * (c + 1)) // C, st, dt)
         if ind.shape[0] > 0:
-            _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, node_r, node_E, m, ind, ind_mu,
+            _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
                        hist_in, hst_in, hist_inn, hst_inn, cp, fb, slo, shi, (N * c) // C,
                        (N * (c + 1)) // C, st, BODY0 + 2 * P, dt)
     gx, gy = gvec[0], gvec[1]

@@ -33,8 +33,9 @@ class Model:
     seg_m: np.ndarray
     seg_next: np.ndarray
     owner: np.ndarray        # for each node, the one segment whose contacts test it
+    deg: np.ndarray          # for each node, the number of segments sharing it (float)
     hinge: np.ndarray
-    h_th0: np.ndarray
+    h_th0: np.ndarray        # (H, 2) cos and sin of the rest turning angle
     h_k: np.ndarray
     h_c: np.ndarray
     h_junction: np.ndarray   # True for hinges that weld two rods at a junction
@@ -120,13 +121,15 @@ def build_model(net: Network) -> Model:
     owner = np.full(N, -1, np.int64)
     owner[seg[::-1, 1]] = np.arange(S)[::-1]
     owner[seg[::-1, 0]] = np.arange(S)[::-1]
-    return Model(seg, seg_rod, l0, k, tau * k, r, E, m_seg, seg_next, owner,
-                 np.array(hinges, np.int64).reshape(H, 3), np.array(th0), np.array(kb),
+    deg = np.bincount(seg.ravel(), minlength=N).astype(float)
+    return Model(seg, seg_rod, l0, k, tau * k, r, E, m_seg, seg_next, owner, deg,
+                 np.array(hinges, np.int64).reshape(H, 3),
+                 np.stack([np.cos(th0), np.sin(th0)], 1).reshape(H, 2), np.array(kb),
                  np.array(cb), np.array(hj, bool), mass, node_r, node_E)
 
 
 def stable_dt(model: Model, mass: np.ndarray, kn_factor: float, zeta: float,
-              safety: float = 0.5, contacts_per_node: int = 4) -> float:
+              safety: float = 0.5, contacts_per_node: int = 2) -> float:
     """Stable explicit time step in s.
 
     The highest angular frequency is bounded with Gershgorin's theorem, omega_max^2 <=
