@@ -40,19 +40,25 @@ Choices:
   lateral (Poisson) expansion free as in uniaxial stress. With mu = 0.5 plates the sample is
   barrel-constrained near the plates and the knee is rounded.
 - Size 12 x 10 cells (18 l x 17.3 l). Measured with seed 1: 8 x 6 cells gives a plateau ratio
-  0.77, 12 x 10 gives 0.88, 16 x 14 gives 0.89 (and E0 within 4 %): 12 x 10 is past the size
-  where free edges and plates dominate.
-- ``safety=1.0`` (twice the default explicit step) and a contact penalty ``stiffness=1`` (instead
-  of the default 4) only speed FIRE up: the explicit step, hence FIRE's largest step, is bounded
-  by the contact stiffness although no rod-rod contact happens before the plateau and plate
-  compliance is negligible against the sample's (~1e4 x stiffer). Measured on 12 x 10, seed 1:
-  with safety 0.5 (stiffness 1) and with stiffness 4 (safety 1) E0, sigma_pl and gamma_c agree
-  with this setting to three digits, each in about twice the time.
+  0.77, 12 x 10 gives 0.88, 16 x 14 gives 0.89: the plateau stress is converged to ~1 % at
+  12 x 10 (E0 still carries a ~10 % free-edge softening, see below; 16 x 14 costs twice the time).
+- Contact penalty ``stiffness=1`` (instead of the default 4): it only speeds FIRE up. The explicit
+  step, hence FIRE's largest step, is bounded by the contact stiffness, although no rod-rod
+  contact happens before the plateau and the plate contacts are ~1e4 x stiffer than the sample.
+  Measured on 12 x 10, seed 1: with stiffness 4, E0, sigma_pl and gamma_c agree with this
+  setting to three digits, in about twice the time. (Raising ``safety`` above the default 0.5
+  is not safe: with the engine's current step bound FIRE then stalls at every step.)
 
-Expected deviation from G-A, by design of the discrete model: with four segments per rod the
-lumped bending compliance of a wall in S-bending is 12.5 % too high (trapezoidal rule), and
-axial compliance (t/l ~ 0.08) adds about 4 %, so E0 is ~20 % below 2.31 E_s (t/l)^3 and the
-measured plateau ~10-15 % below 2.64 EI/l^3 (segments = 8 raises both).
+Expected deviation from G-A (measured on this sample: E0 = 7.9, sigma_pl = 0.88, both in units
+of 2.64 EI/(b l^3), gamma_c = 0.112; G-A: 10.3, 1, 0.097). With four segments per rod the lumped
+bending compliance of an inclined wall in S-bending is 12.5 % too high (trapezoidal rule on the
+linear moment), and axial compliance (A/I = 12/t^2 gives t = 0.087 l) takes another 2 %: the
+infinite discrete lattice should have E0 = 10.3 * 0.889 * 0.978 = 9.0. The free top and bottom
+edges lower E0 further, as ~1/ny: at 12 x 20 cells E0 = 8.5, at 12 x 10 and 24 x 10 8.1 (secant at
+gamma = 0.01; plates and nx do not matter; the strain is uniform along x), extrapolating to 9.0 for
+ny -> infinity. The plateau is ~12 % below G-A and E0 ~23 % below, so gamma_c sits in the upper
+half of the allowed band (0.111-0.112 for seeds 1-3 and perturbations 0.005-0.02); taller
+samples raise the plateau more than E0 (8 x 20: 0.96 and 8.3, gamma_c = 0.115).
 """
 from __future__ import annotations
 
@@ -107,7 +113,7 @@ def compress(nx=NX, ny=NY, *, seed=SEED, perturbation=PERTURBATION, gammas=GAMMA
                               perturbation=perturbation, seed=seed)
     plates = (Plate(0.0, "left", mu=0.0), Plate(net.width, "right", mu=0.0))
     sim = Simulation(net, contact=Contact(mu=0.0, stiffness=CONTACT_STIFFNESS), floor=None,
-                     plates=plates, gravity=0.0, safety=1.0, threads=1)
+                     plates=plates, gravity=0.0, threads=1)
     walls = _x_walls(net)
     area = net.thickness * net.height
     rows = {k: [] for k in ("gamma", "sigma", "F_left", "F_right", "converged", "residual",

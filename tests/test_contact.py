@@ -114,3 +114,29 @@ def test_history_rotates_and_drops():
     pairs, state, xi = sim.neighbors.pairs_in_contact()
     assert len(pairs) == 0
     assert np.all(sim.neighbors.xi == 0.0)
+
+
+def test_contact_uniform_along_a_rod():
+    """A rod tip pressed with a fixed overlap on a straight rod feels the same normal force, with
+    no tangential part, wherever it is, also across the rod's interior nodes (one contact, not
+    one per nearby segment)."""
+    from spongemem.network import Network
+    h = 2.5e-4
+    nodes = np.array([[-h, 0.0], [0.0, 0.0], [h, 0.0], [0.0, -5 * R], [0.0, -5 * R - h]])
+    one = lambda val: np.full(2, val)  # noqa: E731
+    net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(MAT.E), one(0.3),
+                  one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
+                  np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
+    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
+                     gravity=0.0)
+    kn, d = sim.cp[0] * MAT.E, 2 * R - 0.1 * R
+    for xp in np.linspace(-1.0, 1.0, 17) * R:
+        sim.x[3] = [xp, -d]
+        sim.x[4] = [xp, -d - h]
+        sim.xp[:] = sim.x
+        sim.neighbors.build(sim.x)
+        sim._evaluate(0.0)
+        F = sim.f[3] + sim.f[4]
+        assert abs(np.linalg.norm(F) / (kn * 0.1 * R) - 1) < 1e-9, xp
+        assert abs(F[0]) < 1e-9 * abs(F[1]), xp
+        assert sim.contact_summary()["contacts"] == 1

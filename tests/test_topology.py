@@ -17,18 +17,20 @@ down to rest over the last 30 %: stopping the plates abruptly left the sample fl
 hold, which showed up as a 4 % overlap spike in its first 1000 steps), with mass scaling 100
 (dt x 10) and a global viscous damping of 100 1/s. The loading is slow for the rods: the peak
 inertial number (strain rate x the bending period of a mean rod,
-``Simulation.inertial_number``) is about 0.04. (At the stable step
-this number depends only on the step count, not on ``mass_scale``.) Gravity keeps the true mass.
+``Simulation.inertial_number``) is 0.03-0.04 (it depends on the engine's stable step). At the
+stable step this number depends only on the step count, not on ``mass_scale``. Gravity keeps the
+true mass.
 The hold keeps the same simulation, plates at rest, damping unchanged: the sample is meant to sit
 still at gamma = 0.7, and the hold checks that contacts neither creep through nor build up
-overlap over 1e5 steps (~0.24 s of mass-scaled time with the default contact stiffness 4).
+overlap over 1e5 steps (0.2-0.3 s of mass-scaled time, depending on the engine's step).
 
 Contact parameters are the engine defaults (``Contact(mu=mu)``): the overlap bound depends on the
 penalty stiffness. With stiffness 1 (the default before it became 4) the mu = 0.5 case failed
-here, at 5.3 % of r steady and up to 9 % in the hold.
+here (constant plate speed then), at 5.3 % of r steady and up to 9 % in the hold; with the
+default 4 it holds at ~1.3 % (mu = 0: ~0.5 %).
 
-Runtime: ~3 minutes on one thread, almost all of it the two holds (~0.75 ms per step at
-gamma = 0.7 for 2230 nodes and ~13000 candidate pairs).
+Runtime: 3-4.5 minutes on one (shared) thread, almost all of it the two holds (0.75-1.1 ms per
+step at gamma = 0.7 for 2230 nodes and ~13000 candidate pairs), hence the ``slow`` mark.
 """
 from __future__ import annotations
 

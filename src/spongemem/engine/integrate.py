@@ -69,7 +69,8 @@ def _move_bodies(pl, ind, dt):
 @njit(cache=True)
 def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
                  fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
-                 seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, deg, owner,
+                 seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
+                 owner,
                  hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
                  pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Velocity Verlet for up to ``nmax`` steps of ``dt`` (s); fixed DOFs follow ``vpres``."""
@@ -84,7 +85,8 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
                 x[n, d] += dt * v[n, d]
         _move_bodies(pl, ind, dt)
         compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
-                       seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, deg, owner,
+                       seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
+                 owner,
                        hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st,
                        cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,
                        hst_inn)
@@ -115,7 +117,8 @@ def residual(f, free):
 @njit(cache=True)
 def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
-               seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, deg, owner,
+               seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
+                 owner,
                hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
                pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """FIRE 2.0 (Guenole et al., Comput. Mater. Sci. 175, 109584, 2020) until the largest free
@@ -162,7 +165,8 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                         v[n, d] = (1.0 - alpha) * v[n, d] + sc * f[n, d] / m[n]
                         x[n, d] += dt * v[n, d]
         compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
-                       seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, deg, owner,
+                       seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
+                 owner,
                        hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st,
                        cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,
                        hst_inn)

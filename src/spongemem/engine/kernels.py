@@ -116,13 +116,10 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
 
 
 @njit(cache=True)
-def _node_seg(x, xp, v, n, c, d, t, w, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E, seg_m, mus,
+def _node_seg(x, xp, v, n, c, d, t, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E, seg_m, mus,
               muk, dc, gfrac, hist_xi, hist_st, fb, st, dt, rmin):
-    """One node-segment contact (node n of segment i_n against segment c-d = j_s).
-
-    In 2D two segments that do not cross are closest at an endpoint of one of them, so the
-    contacts of two capsule chains are exactly their node-segment contacts; unlike a single
-    closest-point pair they stay continuous when the segments turn parallel."""
+    """One node-segment contact (node n of segment i_n against segment c-d = j_s, closest at
+    parameter t)."""
     qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
     nx, ny = x[n, 0] - qx, x[n, 1] - qy
     dist = math.sqrt(nx * nx + ny * ny)
@@ -146,7 +143,7 @@ def _node_seg(x, xp, v, n, c, d, t, w, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E
     duy = x[n, 1] - xp[n, 1] - (1 - t) * (x[c, 1] - xp[c, 1]) - t * (x[d, 1] - xp[d, 1])
     delta = dc - dist
     Eeff = 2.0 * seg_E[i_n] * seg_E[j_s] / (seg_E[i_n] + seg_E[j_s])
-    kn = w * kfac * Eeff
+    kn = kfac * Eeff
     kt = ktr * kn
     meff = seg_m[i_n] * seg_m[j_s] / (seg_m[i_n] + seg_m[j_s])
     gn = 2.0 * zeta * math.sqrt(kn * meff)
@@ -175,58 +172,89 @@ def _node_seg(x, xp, v, n, c, d, t, w, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E
         st[MAX_OVL] = ovl
 
 
-@njit(cache=True, inline="always")
-def _weight(n, c, d, t, deg):
-    """Share of the node-segment contact of node n with segment c-d (closest at t) that this
-    segment carries: 0 if n is one of its nodes; where the closest point is an end node shared
-    by ``deg`` segments, each of them meets n at that same point, so each carries 1/deg. The
-    sum over segments is one contact, and it stays continuous as n slides past a node."""
-    if n == c or n == d:
-        return 0.0
-    if t <= 0.0:
-        return 1.0 / deg[c]
-    if t >= 1.0:
-        return 1.0 / deg[d]
-    return 1.0
+@njit(cache=True)
+def _other_at(i, slot, seg_next, seg_rod):
+    """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
+    if slot == 1:
+        return seg_next[i]
+    if i > 0 and seg_next[i - 1] == i:
+        return i - 1
+    return -1
 
 
 @njit(cache=True)
-def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, deg, owner, nb_ptr, nb_j, nb_dc, hist_xi,
-           hist_st, cp, fb, lo, hi, st, dt):
-    """Rod-rod contacts of the candidate pairs in rows lo..hi of the Verlet list. Each pair has
-    four history slots: start / end node of i on j, start / end node of j on i. A node is
-    tested only in the pairs of the one segment that owns it (``owner``), so a node shared by
-    several segments (inside a rod, at a junction) makes one contact, not several; a contact
-    at a shared node of the other segment is split between its ``deg`` segments."""
+def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_dc,
+           hist_xi, hist_st, cp, fb, lo, hi, st, dt):
+    """Rod-rod contacts of the nodes owned by segments lo..hi.
+
+    In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
+    is node-against-rod: each node n meets each nearby piece of another rod (a run of
+    consecutive segments in the full, sorted Verlet row of n's owner segment) once, at the
+    closest point of that piece. The tangential spring moves with the closest point from
+    segment to segment along the piece. A touch whose closest point is a node m of the piece is
+    left to m when m reaches n's rod between nodes, and is a node-node touch counted once (from
+    the lower node index) otherwise."""
     kfac, ktr, zeta, mus, muk, gfrac = cp[CP_KN], cp[CP_KT], cp[CP_ZETA], cp[CP_MUS], \
         cp[CP_MUK], cp[CP_GUARD]
     for i in range(lo, hi):
-        a, b = seg[i, 0], seg[i, 1]
-        for e in range(nb_ptr[i], nb_ptr[i + 1]):
-            j = nb_j[e]
-            c, d = seg[j, 0], seg[j, 1]
-            dc = nb_dc[e]
-            rmin = min(seg_r[i], seg_r[j])
-            for slot in range(4):
-                if slot == 0:
-                    n, p, q, js, own = a, c, d, j, i
-                elif slot == 1:
-                    n, p, q, js, own = b, c, d, j, i
-                elif slot == 2:
-                    n, p, q, js, own = c, a, b, i, j
-                else:
-                    n, p, q, js, own = d, a, b, i, j
-                if owner[n] == own:
-                    t = point_seg_param(x[n, 0], x[n, 1], x[p, 0], x[p, 1], x[q, 0], x[q, 1])
-                    w = _weight(n, p, q, t, deg)
-                    if w > 0.0:
-                        _node_seg(x, xp, v, n, p, q, t, w, slot, e, own, js, kfac, ktr, zeta,
-                                  seg_E, seg_m, mus, muk, dc, gfrac, hist_xi, hist_st, fb, st, dt,
-                                  rmin)
+        for slot in range(2):
+            n = seg[i, slot]
+            if owner[n] != i:
+                continue
+            other = _other_at(i, slot, seg_next, seg_rod)
+            e = nb_ptr[i]
+            e1 = nb_ptr[i + 1]
+            while e < e1:
+                r0 = seg_rod[nb_j[e]]
+                f = e + 1
+                while f < e1 and nb_j[f] == nb_j[f - 1] + 1 and seg_rod[nb_j[f]] == r0:
+                    f += 1
+                best, eb, tb, eh = 1e300, -1, 0.0, -1
+                for q in range(e, f):
+                    if hist_st[q, slot] != 0:
+                        eh = q
+                    j = nb_j[q]
+                    c, d = seg[j, 0], seg[j, 1]
+                    if n == c or n == d:
                         continue
-                if hist_st[e, slot] != 0:
-                    hist_xi[e, slot] = 0.0
-                    hist_st[e, slot] = 0
+                    t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
+                    dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
+                    dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+                    dd = dx * dx + dy * dy
+                    if dd < best:
+                        best, eb, tb = dd, q, t
+                count = eb >= 0 and best < nb_dc[eb] * nb_dc[eb]
+                if count and (tb <= 0.0 or tb >= 1.0):
+                    j = nb_j[eb]
+                    m = seg[j, 0] if tb <= 0.0 else seg[j, 1]
+                    dcm = nb_dc[eb]
+                    for sgm in (i, other):
+                        if sgm < 0:
+                            continue
+                        p0, p1 = seg[sgm, 0], seg[sgm, 1]
+                        tt = point_seg_param(x[m, 0], x[m, 1], x[p0, 0], x[p0, 1], x[p1, 0],
+                                             x[p1, 1])
+                        if 0.0 < tt < 1.0:
+                            ex = x[m, 0] - x[p0, 0] - tt * (x[p1, 0] - x[p0, 0])
+                            ey = x[m, 1] - x[p0, 1] - tt * (x[p1, 1] - x[p0, 1])
+                            if ex * ex + ey * ey < dcm * dcm:
+                                count = False   # m meets n's rod between nodes: m's contact
+                    if count and m < n:
+                        count = False           # node-node: counted from the lower index
+                if count:
+                    if eh >= 0 and eh != eb:    # the closest point moved to another segment
+                        hist_xi[eb, slot] = hist_xi[eh, slot]
+                        hist_st[eb, slot] = hist_st[eh, slot]
+                        hist_xi[eh, slot] = 0.0
+                        hist_st[eh, slot] = 0
+                    j = nb_j[eb]
+                    _node_seg(x, xp, v, n, seg[j, 0], seg[j, 1], tb, slot, eb, i, j, kfac, ktr,
+                              zeta, seg_E, seg_m, mus, muk, nb_dc[eb], gfrac, hist_xi, hist_st,
+                              fb, st, dt, min(seg_r[i], seg_r[j]))
+                elif eh >= 0:
+                    hist_xi[eh, slot] = 0.0
+                    hist_st[eh, slot] = 0
+                e = f
 
 
 @njit(cache=True, inline="always")
@@ -352,7 +380,7 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, 
 @njit(parallel=True, cache=True)
 def compute_forces(x, xp, v, dt, f, fbuf, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
-                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, deg, owner,
+                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c,
                    nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl,
@@ -381,7 +409,7 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
         slo, shi = (S * c) // C, (S * (c + 1)) // C
         _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
         _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
-        _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, deg, owner, nb_ptr, nb_j, nb_dc, hist_xi,
+        _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_dc, hist_xi,
                hist_st, cp, fb, slo, shi, st, dt)
         _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, (N * c) // C,
                 (N * (c + 1)) // C, st, dt)

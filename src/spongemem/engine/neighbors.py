@@ -1,5 +1,7 @@
 """Verlet list of candidate segment pairs from a cell list, O(N) per rebuild.
 
+Rows are full (every candidate j of segment i, both ways) and sorted by j.
+
 The list is rebuilt when a node has moved more than half the skin since the last build (then no
 pair can have come into contact unseen). Tangential contact history lives on the list entries
 and is carried over, pair by pair, to the new list.
@@ -93,7 +95,7 @@ def _scan(x, seg, mid, bound, skin, cell, lo0, lo1, nc0, nc1, start, order, ptr,
                 cc = e0 * nc1 + e1
                 for q in range(start[cc], start[cc + 1]):
                     j = order[q]
-                    if j <= i:
+                    if j == i:
                         continue
                     dx, dy = mid[i, 0] - mid[j, 0], mid[i, 1] - mid[j, 1]
                     rr = bound[i] + bound[j] + skin
@@ -139,6 +141,16 @@ def _compact(ptr, nb_j, nb_dc, keep):
 
 
 @njit(parallel=True, cache=True)
+def _sort_rows(ptr, nb_j, nb_dc):
+    """Sort each row by segment index, so that pieces of one rod are contiguous."""
+    for i in prange(ptr.shape[0] - 1):
+        a, b = ptr[i], ptr[i + 1]
+        o = np.argsort(nb_j[a:b])
+        nb_j[a:b] = nb_j[a:b][o]
+        nb_dc[a:b] = nb_dc[a:b][o]
+
+
+@njit(parallel=True, cache=True)
 def _carry(optr, oj, oxi, ost, ptr, nb_j, xi, stt):
     S = ptr.shape[0] - 1
     for i in prange(S):
@@ -172,8 +184,8 @@ class NeighborList:
         self.ptr = np.zeros(S + 1, np.int64)
         self.j = np.zeros(0, np.int64)
         self.dc = np.zeros(0)
-        self.xi = np.zeros((0, 4))       # tangential spring of each node-segment slot, m
-        self.st = np.zeros((0, 4), np.int8)
+        self.xi = np.zeros((0, 2))       # tangential spring of the owner's two nodes, m
+        self.st = np.zeros((0, 2), np.int8)
         self.x_build = None
         self.builds = 0
 
@@ -194,8 +206,9 @@ class NeighborList:
         _finish(x, self.x0, self.seg, self.seg_r, self.seg_rod, ptr, nb_j, nb_dc, keep,
                 self.rest_frac)
         ptr, nb_j, nb_dc = _compact(ptr, nb_j, nb_dc, keep)
-        xi = np.empty((len(nb_j), 4))
-        stt = np.empty((len(nb_j), 4), np.int8)
+        _sort_rows(ptr, nb_j, nb_dc)
+        xi = np.empty((len(nb_j), 2))
+        stt = np.empty((len(nb_j), 2), np.int8)
         _carry(self.ptr, self.j, self.xi, self.st, ptr, nb_j, xi, stt)
         self.ptr, self.j, self.dc, self.xi, self.st = ptr, nb_j, nb_dc, xi, stt
         self.x_build = x.copy()

@@ -1,0 +1,53 @@
+"""Solver properties: Kelvin-Voigt viscosity, quasi-static increments, time step, mass scaling."""
+import math
+
+import numpy as np
+import pytest
+
+import spongemem as sm
+from spongemem.engine import Contact, Floor, Simulation
+
+
+@pytest.mark.parametrize("tau", [0.0, 4e-5])
+def test_kelvin_voigt_stretch_force(tau):
+    """A rod pulled at constant rate v carries EA/L (dL + tau v) (Kelvin-Voigt), not more."""
+    L, r, E = 1e-3, 5e-5, 1e6
+    net = sm.single_rod(L, r=r, segments=4, material=sm.Material(E=E, tau=tau), y=1e-3)
+    sim = Simulation(net, floor=None, plates=False, gravity=0.0, damping=0.0)
+    n = net.n_nodes
+    vel = 0.05                                    # m/s
+    sim.fix([0])
+    sim.fix([n - 1], velocity=(vel, 0.0))
+    # start on the steady, uniform stretching flow so that no elastic wave is launched
+    sim.v[:, 0] = vel * (net.nodes[:, 0] - net.nodes[0, 0]) / L
+    sim.run(int(4e-4 / sim.dt))
+    dL = sim.x[n - 1, 0] - net.nodes[n - 1, 0]
+    k = E * math.pi * r * r / L
+    F = -sim.f[n - 1, 0]
+    assert F == pytest.approx(k * (dL + tau * vel), rel=1e-3)
+    assert F - k * dL == pytest.approx(k * tau * vel, rel=0.05, abs=1e-4 * k * dL)
+
+
+def test_quasistatic_independent_of_increment():
+    """Frictionless compression to gamma = 0.12 in 2 or in 12 increments ends in the same state
+    within the relaxation tolerance."""
+    forces = []
+    for n_inc in (2, 12):
+        net = sm.honeycomb(6, 4, perturbation=0.03, seed=2)
+        sim = Simulation(net, contact=Contact(mu=0.0), floor=Floor(mu=0.0))
+        sim.relax()
+        for k in range(1, n_inc + 1):
+            sim.set_gamma(0.12 * k / n_inc)
+            res = sim.relax(rtol=1e-6)
+            assert res.converged
+        forces.append(sim.plates[1].normal_force)
+    assert forces[0] == pytest.approx(forces[1], rel=1e-3)
+
+
+def test_mass_scaling_reports_inertial_number():
+    net = sm.honeycomb(4, 3)
+    a = Simulation(net)
+    b = Simulation(net, mass_scale=100.0)
+    assert b.dt == pytest.approx(10 * a.dt, rel=1e-9)
+    assert b.inertial_number(1.0) == pytest.approx(10 * a.inertial_number(1.0), rel=1e-9)
+    assert a.inertial_number(1.0) < 1e-3       # 1/s loading of 0.5 mm struts is quasi-static
