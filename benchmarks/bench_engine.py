@@ -50,7 +50,8 @@ def node_steps(cells, threads, gamma, steps):
 
 
 def relax_cost(cells):
-    """Force evaluations of FIRE vs damped Verlet for one gamma increment of 0.02 at 0.3."""
+    """Force evaluations of FIRE vs damped Verlet for one gamma increment of 0.002 at 0.3 (a
+    jump small enough for explicit stepping to survive)."""
     base = _sim(cells, 1, mu=0.0)
     for k in range(1, 16):
         base.set_gamma(0.02 * k)
@@ -66,7 +67,7 @@ def relax_cost(cells):
         s.plates[1].position[:] = state[2]
         s.neighbors.build(s.x)
         s._evaluate(0.0)
-        s.set_gamma(0.32)
+        s.set_gamma(0.302)
         return s
 
     s = fresh()

@@ -49,7 +49,10 @@ def run_demo(nx: int = 10, ny: int = 5, gamma: float = 0.5, depth_rods: float = 
     sim = Simulation(net, contact=Contact(mu=mu), floor=Floor(mu=mu))
     tick = progress or (lambda *a: None)
     sim.relax()
-    n_c = max(1, int(math.ceil(gamma / 0.05)))
+    # each plate jumps at most half a rod radius per relaxation: larger jumps drive the
+    # stubs at the plates through each other before FIRE can spread the load
+    r = float(net.rod_radius.mean())
+    n_c = max(1, int(math.ceil(0.5 * gamma * net.width / (0.5 * r))))
     for k in range(1, n_c + 1):
         sim.set_gamma(gamma * k / n_c)
         sim.relax()
