@@ -173,7 +173,7 @@ def _node_seg(x, xp, v, n, c, d, t, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E, s
 
 
 @njit(cache=True)
-def _other_at(i, slot, seg_next, seg_rod):
+def _other_at(i, slot, seg_next):
     """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
     if slot == 1:
         return seg_next[i]
@@ -201,7 +201,7 @@ def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, seg_rod, owner, nb_ptr,
             n = seg[i, slot]
             if owner[n] != i:
                 continue
-            other = _other_at(i, slot, seg_next, seg_rod)
+            other = _other_at(i, slot, seg_next)
             e = nb_ptr[i]
             e1 = nb_ptr[i + 1]
             while e < e1:
