@@ -1,10 +1,11 @@
-"""Command line: ``spongemem --version``, ``spongemem demo``.
+"""Command line: ``spongemem demo | run | plot | init``.
 
-Bad input exits with code 2 and a one-line message naming the parameter; internal errors
-exit with code 1.
+Exit codes (CONVENTIONS): 0 success, 2 bad input (one line naming the field, no traceback),
+1 internal or physical failure, 130 interrupted (everything finished is kept on disk).
 """
 from __future__ import annotations
 
+from pathlib import Path
 import sys
 
 import typer
@@ -33,44 +34,101 @@ def _fail(msg: str, code: int):
     raise typer.Exit(code)
 
 
-@app.command()
-def demo(gamma: float = typer.Option(0.5, help="Plate strain gamma of the plastic state, in [0, 0.9)."),
-         mu: float = typer.Option(0.5, help="Friction coefficient (rods, plates, floor, indenter), >= 0."),
-         depth: float = typer.Option(1.5, help="Indentation depth I_c in rod lengths, > 0."),
-         nx: int = typer.Option(10, help="Honeycomb cells along x, >= 2."),
-         ny: int = typer.Option(5, help="Honeycomb cells vertically, >= 2.")):
-    """Compress the default network, indent it once, withdraw, print the force and the dent."""
+def _execute(cfg, out: Path, title: str):
+    """Run a config with a progress bar, then write plots and report and print the cycles."""
     from rich.console import Console
-    from rich.progress import Progress
-    from rich.table import Table
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from spongemem.demo import run_demo
-    from spongemem.errors import require
+    from spongemem.protocol.runner import Runner
 
+    con = Console()
     try:
-        require(mu >= 0, "mu", f"must be >= 0, got {mu}")
-        require(nx >= 2, "nx", f"must be >= 2, got {nx}")
-        require(ny >= 2, "ny", f"must be >= 2, got {ny}")
-        with Progress(transient=True) as prog:
-            task = prog.add_task("demo", total=1.0)
-            res = run_demo(nx, ny, gamma, depth, mu,
-                           progress=lambda phase, frac: prog.update(
-                               task, completed=frac, description=phase))
+        with Progress(TextColumn("[bold]{task.description:<18}"), BarColumn(),
+                      TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
+                      console=con, transient=False) as prog:
+            task = prog.add_task(title, total=1.0)
+            runner = Runner(cfg, out, progress=lambda f, text: prog.update(
+                task, completed=f, description=text))
+            runner.run()
     except InputError as exc:
         _fail(str(exc), 2)
     except PassThroughError as exc:
-        _fail(str(exc), 1)
-    con = Console()
-    t = Table(title=f"spongemem demo: {nx} x {ny} honeycomb, l = 0.5 mm, r = 0.05 mm, mu = {mu}")
-    for col in ("gamma", "sigma_plate (Pa)", "I_c (mm)", "F_max (mN)", "F_min (mN)",
-                "I_d force (mm)", "I_d surface (mm)"):
-        t.add_column(col)
-    idf = "-" if res.I_d_force is None else f"{res.I_d_force * 1e3:.3f}"
-    t.add_row(f"{res.gamma:.3f}", f"{res.sigma_plate:.4g}", f"{res.I_c * 1e3:.3f}",
-              f"{res.force.max() * 1e3:.4f}", f"{res.force.min() * 1e3:.4f}", idf,
-              f"{res.I_d_surface * 1e3:.4f}")
+        _fail(f"{exc} (the run so far is kept in {out})", 1)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: the finished cycles are kept in {out}", err=True)
+        raise typer.Exit(130)
+    _plot(out, con)
+
+
+def _plot(out: Path, con=None):
+    from rich.console import Console
+    from rich.table import Table
+
+    from spongemem.plots.figures import plot_run
+    from spongemem.results.report import HEADER, cycle_table, write_report
+    from spongemem.results.rundir import load_run
+
+    con = con or Console()
+    run = load_run(out)
+    figs = plot_run(run)
+    rep = write_report(run, figs)
+    t = Table(title=f"cycles ({out})")
+    for h in HEADER:
+        t.add_column(h, justify="right")
+    for row in cycle_table(run):
+        t.add_row(*row)
     con.print(t)
-    con.print(f"I_d (surface) / I_c = {res.I_d_surface / res.I_c:.3f}   ({res.seconds:.1f} s)")
+    comp = run["summary"]["compression"]
+    con.print(f"compression: gamma_c = {comp['gamma_c']}, plateau = {comp['plateau_stress']} Pa, "
+              f"densification = {comp['densification_gamma']}")
+    con.print(f"report: {rep}")
+    return run
+
+
+@app.command()
+def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run directory to write."),
+         quick: bool = typer.Option(False, help="A smaller, faster network (for a first look).")):
+    """The paper's experiment on the embedded default network: elastic and plastic P2,
+    release and re-compression (the erase check), and the plastic P2 again with mu = 0."""
+    from spongemem.demo import demo_config
+
+    _execute(demo_config(quick=quick), out, "demo")
+
+
+@app.command()
+def run(config: Path = typer.Argument(..., help="TOML config (see `spongemem init`)."),
+        out: Path = typer.Option(..., "--out", help="Run directory to write.")):
+    """Run the protocol steps of CONFIG and write the run directory OUT."""
+    from spongemem.protocol.config import load_config
+
+    try:
+        cfg = load_config(config)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    _execute(cfg, out, cfg.name)
+
+
+@app.command()
+def plot(run_dir: Path = typer.Argument(..., help="A run directory.")):
+    """(Re)draw the figures and the report of a run directory."""
+    if not (run_dir / "summary.json").is_file() or not (run_dir / "results.h5").is_file():
+        _fail(f"run_dir: {run_dir} is not a run directory (summary.json and results.h5 needed)", 2)
+    try:
+        _plot(run_dir)
+    except (OSError, KeyError, ValueError) as exc:
+        _fail(f"run_dir: cannot read {run_dir} ({exc})", 2)
+
+
+@app.command()
+def init(path: Path = typer.Argument(Path("spongemem.toml"), help="Where to write the example."),
+         force: bool = typer.Option(False, help="Overwrite an existing file.")):
+    """Write a commented example config."""
+    from spongemem.protocol.config import example_config
+
+    if path.exists() and not force:
+        _fail(f"path: {path} exists (use --force to overwrite)", 2)
+    path.write_text(example_config())
+    typer.echo(f"wrote {path}")
 
 
 def main():

@@ -1,0 +1,1 @@
+"""Observables of runs, simulated or measured: cycles, envelopes, dent profiles, compression."""

@@ -1,0 +1,1 @@
+"""Figures of run directories (matplotlib, SI units)."""

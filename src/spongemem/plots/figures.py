@@ -1,0 +1,212 @@
+"""Publication figures of a run directory (matplotlib, SI units on every axis).
+
+Each function takes the dict of :func:`~spongemem.results.rundir.load_run` and returns a
+Figure; :func:`plot_run` writes all of them as PNG and PDF into ``plots/``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from spongemem.analysis.observables import dent_profile, envelopes, fit_decay, k_eff  # noqa: E402
+
+plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
+                     "figure.dpi": 150, "savefig.bbox": "tight"})
+
+
+def _cycle_series(run, c):
+    ser, cyc = run["series"], run["cycles"]
+    a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
+    k = _indenter_index(run, cyc["indenter"][c])
+    return ser["depth"][a:b, k], ser["indenter_force"][a:b, k, 1]
+
+
+def _indenter_index(run, name):
+    names = [i["name"] for i in run["summary"]["config"]["indenters"]]
+    return names.index(name)
+
+
+def _groups(run):
+    """Cycles grouped by (gamma, mu) state, in order."""
+    cyc = run["cycles"]
+    out = {}
+    for c in range(len(cyc["index"])):
+        key = (round(float(cyc["gamma"][c]), 3), float(cyc["mu"][c]))
+        out.setdefault(key, []).append(c)
+    return out
+
+
+def stress_strain(run):
+    """sigma_plate vs gamma with gamma_c marked (paper fig. 2b)."""
+    ser = run["series"]
+    ph = run["attrs"]["phases"]
+    fig, ax = plt.subplots(figsize=(3.4, 2.6))
+    m = np.isin(ser["phase"], [ph.index("compress"), ph.index("release")])
+    ax.plot(ser["gamma"][m], ser["sigma_plate"][m], ".-", ms=2, lw=0.8, color="k")
+    gc = run["summary"]["compression"].get("gamma_c")
+    if gc is not None:
+        ax.axvline(gc, ls="--", color="C3", lw=0.8, label=f"$\\gamma_c$ = {gc:.3f}")
+        ax.legend()
+    ax.set_xlabel("strain $\\gamma$")
+    ax.set_ylabel("$\\sigma_{plate}$ (Pa)")
+    return fig
+
+
+def force_loops(run):
+    """F_ind vs I loops coloured by I_c, one panel per (gamma, mu) state (paper fig. 3a)."""
+    groups = _groups(run)
+    n = max(1, len(groups))
+    fig, axes = plt.subplots(1, n, figsize=(3.0 * n, 2.6), squeeze=False)
+    cyc = run["cycles"]
+    Ic_all = cyc["I_c"] if len(cyc["I_c"]) else np.array([1.0])
+    norm = plt.Normalize(0, float(np.nanmax(Ic_all)) * 1e3)
+    for ax, ((g, mu), cs) in zip(axes[0], groups.items()):
+        for c in cs:
+            I, F = _cycle_series(run, c)
+            ax.plot(I * 1e3, F * 1e3, lw=0.9, color=plt.cm.viridis(norm(cyc["I_c"][c] * 1e3)))
+        ax.axhline(0, color="0.6", lw=0.5)
+        ax.set_title(f"$\\gamma$ = {g:.2f}, $\\mu$ = {mu:g}", fontsize=8)
+        ax.set_xlabel("I (mm)")
+    axes[0, 0].set_ylabel("$F_{ind}$ (mN)")
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes[0].tolist(),
+                 label="$I_c$ (mm)")
+    return fig
+
+
+def keff_envelopes(run):
+    """k_eff vs I with the envelopes Lambda_k and Lambda_r (paper fig. 3b)."""
+    groups = _groups(run)
+    fig, ax = plt.subplots(figsize=(3.4, 2.6))
+    for q, ((g, mu), cs) in enumerate(groups.items()):
+        loops = [_cycle_series(run, c) for c in cs]
+        for I, F in loops:
+            ax.plot(I * 1e3, k_eff(I, F, 1e-9), lw=0.5, color=f"C{q}", alpha=0.5)
+        Imax = max(float(np.nanmax(I)) for I, _ in loops)
+        grid = np.linspace(0, Imax, 200)[1:]
+        lk, lr = envelopes(loops, grid)
+        ax.plot(grid * 1e3, lk, color=f"C{q}", lw=1.6, label=f"$\\Lambda_k$ $\\gamma$={g:.2f} $\\mu$={mu:g}")
+        ax.plot(grid * 1e3, lr, color=f"C{q}", lw=1.6, ls="--", label="$\\Lambda_r$")
+    ax.set_xlabel("I (mm)")
+    ax.set_ylabel("$k_{eff}$ (N/m)")
+    ax.set_ylim(bottom=0)
+    ax.legend(ncol=1)
+    return fig
+
+
+def residual_depth(run):
+    """I_d (force and surface) vs I_c (inset of paper fig. 2c)."""
+    cyc = run["cycles"]
+    fig, ax = plt.subplots(figsize=(3.4, 2.6))
+    for q, ((g, mu), cs) in enumerate(_groups(run).items()):
+        cs = np.array(cs)
+        lab = f"$\\gamma$={g:.2f} $\\mu$={mu:g}"
+        ax.plot(cyc["I_c"][cs] * 1e3, cyc["I_d_surface"][cs] * 1e3, "o-", color=f"C{q}", ms=3,
+                label=lab + " surface")
+        ax.plot(cyc["I_c"][cs] * 1e3, cyc["I_d_force"][cs] * 1e3, "s:", color=f"C{q}", ms=3,
+                mfc="none", label="force")
+    ax.set_xlabel("$I_c$ (mm)")
+    ax.set_ylabel("$I_d$ (mm)")
+    ax.legend()
+    return fig
+
+
+def dissipation(run):
+    """Dissipated energy vs I_c^2 with a power-law fit per state (paper fig. 2d)."""
+    cyc = run["cycles"]
+    fig, ax = plt.subplots(figsize=(3.4, 2.6))
+    for q, ((g, mu), cs) in enumerate(_groups(run).items()):
+        cs = np.array(cs)
+        I2, E = cyc["I_c"][cs] ** 2, cyc["dissipated_energy"][cs]
+        ax.plot(I2 * 1e6, E * 1e9, "o", color=f"C{q}", ms=3, label=f"$\\gamma$={g:.2f} $\\mu$={mu:g}")
+        ok = (E > 0) & (I2 > 0)
+        if ok.sum() >= 2:
+            p = np.polyfit(np.log(I2[ok]), np.log(E[ok]), 1)
+            xs = np.linspace(I2[ok].min(), I2[ok].max(), 50)
+            ax.plot(xs * 1e6, np.exp(np.polyval(p, np.log(xs))) * 1e9, color=f"C{q}", lw=0.8,
+                    label=f"$\\propto (I_c^2)^{{{p[0]:.2f}}}$")
+    ax.set_xlabel("$I_c^2$ (mm$^2$)")
+    ax.set_ylabel("$\\Delta\\epsilon$ (nJ)")
+    ax.legend()
+    return fig
+
+
+def dent_profiles(run):
+    """h/I vs distance from the indenter's edge at maximum depth, with D fits (paper fig. 4c)."""
+    cyc, x = run["cycles"], run["x"]
+    fig, ax = plt.subplots(figsize=(3.4, 2.6))
+    for q, ((g, mu), cs) in enumerate(_groups(run).items()):
+        for c in cs:
+            d, h = dent_profile(x, cyc["reference"][c] - cyc["profile_max"][c], cyc["x"][c],
+                                cyc["half_width"][c])
+            Ic = cyc["I_c"][c]
+            o = np.argsort(d)
+            ax.plot(d[o] * 1e3, h[o] / Ic, ".", ms=2, color=f"C{q}")
+            f = fit_decay(d, h, I=Ic)
+            if np.isfinite(f["D"]):
+                xs = np.linspace(0, d.max(), 50)
+                ax.plot(xs * 1e3, np.exp(-xs / f["D"]), lw=0.6, color=f"C{q}")
+        ax.plot([], [], color=f"C{q}", label=f"$\\gamma$={g:.2f} $\\mu$={mu:g}")
+    ax.set_xlabel("x from indenter edge (mm)")
+    ax.set_ylabel("h / I")
+    ax.legend()
+    return fig
+
+
+def snapshot(run, label):
+    """The network of a VTU snapshot, rods coloured by contact state."""
+    import meshio
+    path = Path(run["dir"]) / "snapshots" / label
+    m = meshio.read(path)
+    seg = m.cells_dict["line"]
+    st = m.cell_data["contact_state"][0]
+    xy = m.points[:, :2] * 1e3
+    fig, ax = plt.subplots(figsize=(4.5, 2.4))
+    colors = np.array(["0.55", "C0", "C3"])[np.clip(st, 0, 2)]
+    ax.add_collection(LineCollection(xy[seg], colors=colors, linewidths=0.8))
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title(label.replace(".vtu", "") + "  (grey free, blue sticking, red sliding)", fontsize=7)
+    return fig
+
+
+FIGURES = {"stress_strain": stress_strain, "force_loops": force_loops,
+           "keff_envelopes": keff_envelopes, "residual_depth": residual_depth,
+           "dissipation": dissipation, "dent_profiles": dent_profiles}
+
+
+def plot_run(run) -> list[Path]:
+    """Write every figure of ``run`` to ``plots/NAME.png`` and ``.pdf``; returns the PNG paths."""
+    out = Path(run["dir"]) / "plots"
+    out.mkdir(exist_ok=True)
+    paths = []
+    figs = dict(FIGURES) if len(run["cycles"]["index"]) else {"stress_strain": stress_strain}
+    for name, fn in figs.items():
+        fig = fn(run)
+        for ext in ("png", "pdf"):
+            fig.savefig(out / f"{name}.{ext}")
+        plt.close(fig)
+        paths.append(out / f"{name}.png")
+    snaps = sorted((Path(run["dir"]) / "snapshots").glob("*.vtu"))
+    chosen = [p for p in snaps if p.name.endswith(("_max.vtu", "_after.vtu"))]
+    if chosen:
+        # the deepest plastic cycle: its snapshot at maximum depth and after withdrawal
+        cyc = run["cycles"]
+        c = int(np.nanargmax(np.where(np.isfinite(cyc["I_d_surface"]), cyc["I_d_surface"], -np.inf)))
+        idx = int(cyc["index"][c])
+        for p in chosen:
+            if p.name.split("_")[1] == f"cycle{idx}":
+                fig = snapshot(run, p.name)
+                name = "snapshot_" + p.stem.split("_", 1)[1]
+                fig.savefig(out / f"{name}.png")
+                fig.savefig(out / f"{name}.pdf")
+                plt.close(fig)
+                paths.append(out / f"{name}.png")
+    return paths

@@ -1,0 +1,375 @@
+"""Run configuration: a TOML file validated with pydantic (SI units throughout).
+
+Unknown keys and out-of-range values are rejected with the field's path, e.g.
+``steps[2].gamma: Input should be less than 0.95``. :func:`example_config` is the commented
+example that ``spongemem init`` writes.
+
+Examples
+--------
+>>> cfg = parse_config({"steps": [{"type": "compress", "gamma": 0.6},
+...                               {"type": "p2", "I_c": {"start": 5e-4, "stop": 1.5e-3,
+...                                                      "step": 5e-4}}]})
+>>> [round(v * 1e3, 3) for v in cfg.steps[1].depths()]
+[0.5, 1.0, 1.5]
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from spongemem.errors import InputError
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+Pos = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+
+
+class NetworkConfig(_Strict):
+    """The sample: a honeycomb of nx x ny cells or a Voronoi network of width x height (m)."""
+
+    kind: Literal["honeycomb", "voronoi"] = "honeycomb"
+    nx: int = Field(10, ge=2, le=1000)
+    ny: int = Field(5, ge=2, le=1000)
+    width: Pos | None = None
+    height: Pos | None = None
+    l: Pos = 5e-4
+    r: Pos = 5e-5
+    segments: int = Field(4, ge=1, le=64)
+    orientation: Literal["x", "y"] = "y"
+    perturbation: float = Field(0.05, ge=0, le=0.3)
+    disorder: float = Field(0.5, ge=0, le=1)
+    radius_spread: float = Field(0.1, ge=0, le=0.5)
+    seed: int = Field(1, ge=0)
+
+
+class MaterialConfig(_Strict):
+    E: Pos = 1.0e6
+    nu: float = Field(0.3, gt=-1, le=0.5)
+    rho: Pos = 1200.0
+    tau: float = Field(0.0, ge=0, allow_inf_nan=False)
+
+
+class ContactConfig(_Strict):
+    """Rod-rod friction and penalty; ``plate_mu``/``floor_mu`` default to ``mu``."""
+
+    mu: float = Field(0.5, ge=0, le=10)
+    mu_k: float | None = Field(None, ge=0, le=10)
+    plate_mu: float | None = Field(None, ge=0, le=10)
+    floor_mu: float | None = Field(None, ge=0, le=10)
+    stiffness: Pos = 4.0
+    tangential: float = Field(0.5, gt=0, le=2)
+    damping: float = Field(0.1, ge=0, le=2)
+
+    @model_validator(mode="after")
+    def _kinetic(self):
+        if self.mu_k is not None and self.mu_k > self.mu:
+            raise ValueError(f"mu_k = {self.mu_k} must not exceed mu = {self.mu}")
+        return self
+
+
+class IndenterConfig(_Strict):
+    """A round (cylinder) or flat indenter above the top surface; ``x`` in m from the left end
+    of the uncompressed sample (default: midway between the plates); ``mu`` defaults to the
+    rod-rod mu."""
+
+    name: str = Field("indenter", pattern=r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
+    shape: Literal["round", "flat"] = "round"
+    diameter: Pos | None = None
+    width: Pos | None = None
+    x: float | None = Field(None, ge=0, allow_inf_nan=False)
+    mu: float | None = Field(None, ge=0, le=10)
+
+    @model_validator(mode="after")
+    def _size(self):
+        if self.shape == "round" and self.width is not None:
+            raise ValueError("a round indenter has a diameter, not a width")
+        if self.shape == "flat" and self.diameter is not None:
+            raise ValueError("a flat indenter has a width, not a diameter")
+        return self
+
+
+class SolverConfig(_Strict):
+    """How bodies move. ``rate``: explicit dynamics with the bodies moving at a speed set by
+    ``inertial_number`` (loading rate times the rod bending period, << 1 is quasi-static), a
+    FIRE relaxation at the end of every move. ``quasistatic``: jumps of at most
+    ``plate_increment`` / ``depth_increment`` (m), each followed by a FIRE relaxation."""
+
+    mode: Literal["rate", "quasistatic"] = "rate"
+    inertial_number: float = Field(0.02, gt=0, le=0.3)
+    damping: float | None = Field(None, ge=0, allow_inf_nan=False)
+    rtol: float = Field(1e-4, gt=0, le=0.1)
+    plate_increment: Pos | None = None
+    depth_increment: Pos | None = None
+    gravity: float = Field(9.81, ge=0, le=1e4)
+    threads: int | None = Field(None, ge=1, le=256)
+
+
+class OutputConfig(_Strict):
+    """What is recorded: ``samples_per_rod`` records per rod length of indenter travel;
+    ``profile_bin`` (m, default l/4) is the width of the surface-profile bins;
+    ``snapshots``: VTU files at every cycle's maximum depth and after its withdrawal."""
+
+    samples_per_rod: int = Field(8, ge=1, le=200)
+    profile_bin: Pos | None = None
+    snapshots: bool = True
+
+
+class _Step(_Strict):
+    pass
+
+
+class DepthRange(_Strict):
+    """Depths start, start + step, ... up to and including stop (m)."""
+
+    start: Pos
+    stop: Pos
+    step: Pos
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.stop < self.start:
+            raise ValueError(f"stop = {self.stop} must be >= start = {self.start}")
+        if (self.stop - self.start) / self.step > 10_000:
+            raise ValueError("more than 10000 depths")
+        return self
+
+    def values(self) -> list[float]:
+        n = int(math.floor((self.stop - self.start) / self.step + 1e-9))
+        return [self.start + k * self.step for k in range(n + 1)]
+
+
+Depths = Union[list[Pos], DepthRange]
+
+
+class Compress(_Step):
+    """Move the plates to strain ``gamma`` (symmetric or right plate only)."""
+
+    type: Literal["compress"]
+    gamma: float = Field(ge=0, lt=0.95)
+    mode: Literal["symmetric", "one-sided"] = "symmetric"
+
+
+class Release(_Step):
+    """gamma -> 0: the erase."""
+
+    type: Literal["release"]
+
+
+class Indent(_Step):
+    """Lower the indenter to depth ``depth`` (m) below the zero at the current gamma."""
+
+    type: Literal["indent"]
+    depth: Pos
+    indenter: str | None = None
+
+
+class Withdraw(_Step):
+    """Raise the indenter back to its start height above the surface and relax."""
+
+    type: Literal["withdraw"]
+    indenter: str | None = None
+
+
+class Hold(_Step):
+    """Hold every body still for ``time`` (s) of explicit dynamics (force relaxation)."""
+
+    type: Literal["hold"]
+    time: Pos
+
+
+class SetFriction(_Step):
+    """Change mu of rods, plates, floor and indenters from here on."""
+
+    type: Literal["friction"]
+    mu: float = Field(ge=0, le=10)
+
+
+class Reset(_Step):
+    """Start again from the pristine network (gamma = 0, no contact history)."""
+
+    type: Literal["reset"]
+
+
+class _Cycles(_Step):
+    I_c: Depths
+    indenter: str | None = Field(None, description="default: every indenter at once")
+
+    def depths(self) -> list[float]:
+        d = self.I_c.values() if isinstance(self.I_c, DepthRange) else list(self.I_c)
+        if not d:
+            raise ValueError("I_c is empty")
+        return d
+
+
+class P2(_Cycles):
+    """At fixed gamma, indent to I_c^n and withdraw, n = 1, 2, ..., with no erase between."""
+
+    type: Literal["p2"]
+
+    @model_validator(mode="after")
+    def _increasing(self):
+        d = self.depths()
+        if any(b <= a for a, b in zip(d, d[1:])):
+            raise ValueError("I_c must increase from cycle to cycle (the paper's P2)")
+        return self
+
+
+class P1(_Cycles):
+    """Before every cycle erase (gamma -> 0) and re-compress to ``gamma``."""
+
+    type: Literal["p1"]
+    gamma: float = Field(ge=0, lt=0.95)
+
+
+class Repeat(_Step):
+    type: Literal["repeat"]
+    times: int = Field(ge=1, le=1000)
+    steps: list["Step"] = Field(min_length=1)
+
+
+Step = Annotated[Union[Compress, Release, Indent, Withdraw, Hold, SetFriction, Reset, P1, P2,
+                       Repeat], Field(discriminator="type")]
+Repeat.model_rebuild()
+
+_STEP_NAMES = {"compress", "release", "indent", "withdraw", "hold", "friction", "reset", "p1",
+               "p2", "repeat"}
+
+
+class RunConfig(_Strict):
+    """A whole run: sample, material, contact, indenters, solver, output and the steps."""
+
+    name: str = "run"
+    network: NetworkConfig = Field(default_factory=NetworkConfig)
+    material: MaterialConfig = Field(default_factory=MaterialConfig)
+    contact: ContactConfig = Field(default_factory=ContactConfig)
+    indenters: list[IndenterConfig] = Field(default_factory=lambda: [IndenterConfig()])
+    solver: SolverConfig = Field(default_factory=SolverConfig)
+    output: OutputConfig = Field(default_factory=OutputConfig)
+    steps: list[Step] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _names(self):
+        names = [i.name for i in self.indenters]
+        if len(set(names)) != len(names):
+            raise ValueError(f"indenter names must be unique, got {names}")
+        if not names:
+            raise ValueError("at least one indenter is needed")
+
+        def walk(steps, path):
+            for k, s in enumerate(steps):
+                if isinstance(s, Repeat):
+                    walk(s.steps, f"{path}[{k}].steps")
+                elif getattr(s, "indenter", None) not in (None, *names):
+                    raise ValueError(f"{path}[{k}].indenter: unknown indenter {s.indenter!r}, "
+                                     f"allowed: {names}")
+        walk(self.steps, "steps")
+        return self
+
+
+def _loc(loc) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif part in _STEP_NAMES or part in ("list[function-after[_positive(), float]]",) or \
+                part.startswith(("list[", "DepthRange", "function-")):
+            continue
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "config"
+
+
+def parse_config(data: dict) -> RunConfig:
+    """Validate a config dict; raise :class:`InputError` naming the first bad field."""
+    try:
+        return RunConfig.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        raise InputError(_loc(err["loc"]), msg) from None
+
+
+def load_config(path: str | Path) -> RunConfig:
+    """Read and validate a TOML config file."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("config", f"no such file: {p}")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("config", f"{p} is not valid TOML ({exc})") from None
+    return parse_config(data)
+
+
+def example_config() -> str:
+    """A commented example config (the paper's P2 at an elastic and a plastic strain)."""
+    return EXAMPLE
+
+
+EXAMPLE = '''\
+# spongemem run configuration. SI units: m, N, Pa, s.
+name = "p2-elastic-plastic"
+
+[network]
+kind = "honeycomb"      # "honeycomb" (nx x ny cells) or "voronoi" (width x height, m)
+nx = 10                 # cells along the compression axis
+ny = 5                  # cells vertically
+l = 5e-4                # rod length, m
+r = 5e-5                # rod radius, m
+segments = 4            # discrete-rod segments per rod
+orientation = "y"       # honeycomb rod family along "y" (vertical) or "x"
+perturbation = 0.05     # random node displacement, fraction of l
+seed = 1
+
+[material]
+E = 1e6                 # Young's modulus, Pa
+nu = 0.3
+rho = 1200              # kg/m^3
+tau = 0.0               # Kelvin-Voigt relaxation time, s (0: elastic)
+
+[contact]
+mu = 0.5                # rod-rod static friction (plates, floor: plate_mu, floor_mu)
+stiffness = 4.0         # penalty k_n = stiffness * E * b
+
+[[indenters]]
+name = "indenter"
+shape = "round"         # "round" (diameter) or "flat" (width)
+diameter = 1e-3         # m
+# x = 4.3e-3            # m from the sample's left end; default midway between the plates
+
+[solver]
+mode = "rate"           # "rate" (explicit dynamics) or "quasistatic" (jump + relax)
+inertial_number = 0.02  # loading rate x rod bending period; << 1 is quasi-static
+
+[output]
+samples_per_rod = 8     # records per rod length of indenter travel
+snapshots = true        # VTU snapshots at maximum depth and after each withdrawal
+
+[[steps]]
+type = "compress"
+gamma = 0.1             # elastic state
+
+[[steps]]
+type = "p2"
+I_c = [5e-4, 1e-3, 1.5e-3]
+
+[[steps]]
+type = "release"        # the erase
+
+[[steps]]
+type = "compress"
+gamma = 0.6             # plastic state
+
+[[steps]]
+type = "p2"
+I_c = { start = 5e-4, stop = 1.5e-3, step = 5e-4 }
+'''

@@ -1,0 +1,414 @@
+"""Run a config's steps on a :class:`~spongemem.engine.Simulation`, recording as it goes.
+
+Bodies move in one of two ways (``solver.mode``):
+
+- ``rate``: explicit dynamics, bodies at constant speed. The speed is set by the inertial
+  number I_n (``solver.inertial_number``): plates at a strain rate I_n / T_b, indenters at
+  I_n l / T_b, with T_b = l^2 sqrt(rho A / EI) the bending period of a rod. Mass-proportional
+  numerical damping (default 1 / T_b) removes the ringing of snap-throughs. Every move ends
+  with a FIRE relaxation, so turning points and the states after each step are equilibria.
+- ``quasistatic``: jumps of at most ``plate_increment`` (default r/2 per plate) or
+  ``depth_increment`` (default l/4), each followed by a FIRE relaxation.
+
+Depth zero (CONVENTIONS): at the first indentation after a compression, release or reset the
+indenter's first-contact height with the relaxed, unindented surface is computed from the
+rod geometry (:func:`~spongemem.analysis.surface.first_contact_height`); that surface is the
+reference profile of every cycle until the next compression.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from spongemem.analysis.observables import (compression_observables, cycle_observables,
+                                            dent_profile, fit_decay)
+from spongemem.analysis.surface import first_contact_height, footprint_half_width, surface_profile
+from spongemem.engine import Contact, Floor, Indenter, Plate, Simulation
+from spongemem.errors import InputError
+from spongemem.material import Material
+from spongemem.network import honeycomb, voronoi
+from spongemem.protocol import config as C
+from spongemem.results.rundir import ENERGIES, PHASES, RunWriter
+from spongemem.results.snapshots import SnapshotWriter, segment_state, segment_tension
+
+
+def build_network(cfg: C.RunConfig):
+    """The network a config describes (SI)."""
+    n, m = cfg.network, cfg.material
+    mat = Material(E=m.E, nu=m.nu, rho=m.rho, tau=m.tau)
+    if n.kind == "honeycomb":
+        return honeycomb(n.nx, n.ny, l=n.l, r=n.r, segments=n.segments, orientation=n.orientation,
+                         perturbation=n.perturbation, seed=n.seed, material=mat)
+    w = n.width if n.width is not None else n.nx * math.sqrt(3) * n.l
+    h = n.height if n.height is not None else n.ny * 1.5 * n.l
+    return voronoi(w, h, l=n.l, r=n.r, segments=n.segments, disorder=n.disorder,
+                   radius_spread=n.radius_spread, perturbation=n.perturbation, seed=n.seed,
+                   material=mat)
+
+
+@dataclass
+class _Op:
+    kind: str                 # compress, release, indent, withdraw, hold, friction, reset
+    step: int
+    value: float = 0.0
+    mode: str = "symmetric"
+    names: tuple = ()
+    protocol: str = "indent"
+
+
+def expand(cfg: C.RunConfig) -> list[_Op]:
+    """The config's steps as a flat list of elementary operations."""
+    all_names = tuple(i.name for i in cfg.indenters)
+    ops: list[_Op] = []
+
+    def names(s):
+        return all_names if s.indenter is None else (s.indenter,)
+
+    def walk(steps, top):
+        for k, s in enumerate(steps):
+            q = top if top is not None else k
+            if isinstance(s, C.Compress):
+                ops.append(_Op("compress", q, s.gamma, s.mode))
+            elif isinstance(s, C.Release):
+                ops.append(_Op("release", q))
+            elif isinstance(s, C.Indent):
+                ops.append(_Op("indent", q, s.depth, names=names(s)))
+            elif isinstance(s, C.Withdraw):
+                ops.append(_Op("withdraw", q, names=names(s)))
+            elif isinstance(s, C.Hold):
+                ops.append(_Op("hold", q, s.time))
+            elif isinstance(s, C.SetFriction):
+                ops.append(_Op("friction", q, s.mu))
+            elif isinstance(s, C.Reset):
+                ops.append(_Op("reset", q))
+            elif isinstance(s, C.P2):
+                for d in s.depths():
+                    ops.append(_Op("indent", q, d, names=names(s), protocol="P2"))
+                    ops.append(_Op("withdraw", q, names=names(s), protocol="P2"))
+            elif isinstance(s, C.P1):
+                for d in s.depths():
+                    ops.append(_Op("release", q))
+                    ops.append(_Op("compress", q, s.gamma))
+                    ops.append(_Op("indent", q, d, names=names(s), protocol="P1"))
+                    ops.append(_Op("withdraw", q, names=names(s), protocol="P1"))
+            elif isinstance(s, C.Repeat):
+                for _ in range(s.times):
+                    walk(s.steps, q)
+    walk(cfg.steps, None)
+    return ops
+
+
+@dataclass
+class _Cycle:
+    index: int
+    protocol: str
+    names: tuple
+    first: int
+    depth: float = 0.0
+    profile_max: np.ndarray = field(default=None)
+
+
+class Runner:
+    """Executes a :class:`~spongemem.protocol.config.RunConfig` and writes its run directory.
+
+    Parameters
+    ----------
+    cfg : validated config.
+    out : run directory.
+    progress : optional callable(fraction, text) called after each operation.
+    """
+
+    def __init__(self, cfg: C.RunConfig, out, progress=None):
+        self.cfg = cfg
+        self.net = build_network(cfg)
+        self.l = float(np.mean(self.net.rod_lengths()))
+        self.r = float(np.mean(self.net.rod_radius))
+        self.mu = cfg.contact.mu
+        self.ops = expand(cfg)
+        self.progress = progress or (lambda frac, text: None)
+        for op in self.ops:
+            if op.kind == "compress" and op.value > 0:
+                self._check_compress(op)
+        binw = cfg.output.profile_bin or self.l / 4
+        nb = max(4, int(round(self.net.width / binw)))
+        self.bins = (np.arange(nb) + 0.5) * self.net.width / nb
+        self.writer = RunWriter(out, cfg.model_dump(mode="json"), [i.name for i in cfg.indenters],
+                                self.bins)
+        self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
+        self._new_sim()
+        self.loading_curves: list[tuple[list, list]] = []
+
+    # ------------------------------------------------------------------ set-up
+    def _check_compress(self, op):
+        if op.value >= 0.9:
+            raise InputError(f"steps[{op.step}].gamma", "must be < 0.9")
+
+    def _new_sim(self):
+        cfg, c = self.cfg, self.cfg.contact
+        mu = self.mu
+        contact = Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
+                          stiffness=c.stiffness, tangential=c.tangential, damping=c.damping)
+        pm = c.plate_mu if c.plate_mu is not None else mu
+        fm = c.floor_mu if c.floor_mu is not None else mu
+        probe = Simulation(self.net, gravity=0.0, plates=False, floor=False, contact=contact)
+        self.T_b = probe.inertial_number(1.0)
+        damping = cfg.solver.damping if cfg.solver.damping is not None else 1.0 / self.T_b
+        inds = []
+        for i in cfg.indenters:
+            size = i.diameter if i.shape == "round" else i.width
+            size = size if size is not None else 2.0 * self.l
+            x = i.x if i.x is not None else 0.5 * self.net.width
+            if x > self.net.width:
+                raise InputError(f"indenters.{i.name}.x", f"must be in [0, {self.net.width:g}] m")
+            kw = {"diameter": size} if i.shape == "round" else {"width": size}
+            inds.append(Indenter(x, self._park_height(), shape=i.shape, mu=i.mu if i.mu is not None
+                                 else mu, name=i.name, **kw))
+        self.sim = Simulation(self.net, contact=contact, floor=Floor(mu=fm),
+                              plates=(Plate(0.0, "left", mu=pm), Plate(self.net.width, "right", mu=pm)),
+                              indenters=inds, gravity=cfg.solver.gravity, damping=damping,
+                              threads=cfg.solver.threads)
+        self.zero: dict[str, float] = {}
+        self.reference = None
+        self.sites: list[tuple[float, float]] = []
+        self.erase_ref: dict[float, np.ndarray] = {}
+        self.sim.relax(self.cfg.solver.rtol)
+
+    def _park_height(self):
+        return self.net.height * 1.5 + 4 * self.l
+
+    # ------------------------------------------------------------------ read-out
+    def profile(self):
+        md = self.sim.model
+        return surface_profile(self.sim.x, md.seg, md.seg_r, self.bins)
+
+    def _indenter(self, name) -> Indenter:
+        return next(i for i in self.sim.indenters if i.name == name)
+
+    def _record(self, step, cycle, phase):
+        s = self.sim
+        e = s.energies()
+        cs = s.contact_summary()
+        pf = np.array([p.force for p in s.plates])
+        sig = 0.5 * (s.plates[0].normal_force + s.plates[1].normal_force) / (
+            self.net.thickness * self.net.height)
+        depth = np.array([self.zero[i.name] - i.position[1] if i.name in self.zero else np.nan
+                          for i in s.indenters])
+        self.writer.record({
+            "time": s.time, "gamma": s.gamma, "step": step, "cycle": cycle,
+            "phase": PHASES.index(phase), "plate_force": pf, "sigma_plate": sig,
+            "indenter_position": np.array([i.position for i in s.indenters]), "depth": depth,
+            "indenter_force": np.array([i.force for i in s.indenters]),
+            "energy": np.array([e[k] for k in ENERGIES]),
+            "contacts": np.array([cs["contacts"], cs["sticking"], cs["sliding"]]),
+            "max_overlap": cs["max_overlap"], "profile": self.profile()})
+        return sig
+
+    def _snapshot(self, label):
+        if self.snaps is None:
+            return
+        s, md = self.sim, self.sim.model
+        pairs, st, _ = s.neighbors.pairs_in_contact()
+        self.snaps.write(label, s.time, s.x, md.seg, md.node_r,
+                         segment_state(len(md.seg), pairs, st),
+                         segment_tension(s.x, md.seg, md.seg_l0, md.seg_k), md.seg_rod)
+
+    # ------------------------------------------------------------------ motion
+    def _move(self, targets, op, cycle, phase, spacing):
+        """Move bodies to their target positions, recording every ``spacing`` (m) of travel."""
+        s, sol = self.sim, self.cfg.solver
+        starts = [b.position.copy() for b, _ in targets]
+        dist = max(float(np.linalg.norm(t - p)) for (_, t), p in zip(targets, starts))
+        if dist == 0.0:
+            return
+        if sol.mode == "quasistatic":
+            inc = min(spacing, sol.depth_increment or self.l / 4) if phase in ("load", "unload") \
+                else (sol.plate_increment or 0.5 * self.r)
+            n = max(1, math.ceil(dist / inc))
+        else:
+            n = max(1, math.ceil(dist / spacing))
+        for k in range(1, n + 1):
+            goal = [p + (t - p) * k / n for (_, t), p in zip(targets, starts)]
+            if sol.mode == "quasistatic":
+                for (b, _), g in zip(targets, goal):
+                    b.position = g
+                s.relax(sol.rtol)
+            else:
+                speed = self._speed(phase)
+                chunk = max(float(np.linalg.norm(g - b.position)) for (b, _), g in zip(targets, goal))
+                steps = max(1, math.ceil(chunk / (speed * s.dt)))
+                for (b, _), g in zip(targets, goal):
+                    b.velocity = (g - b.position) / (steps * s.dt)
+                s.run(steps)
+                for (b, _), g in zip(targets, goal):
+                    b.velocity = np.zeros(2)
+                    b.position = g.copy()
+            if k < n:
+                self._record(op.step, cycle, phase)
+        if sol.mode == "rate":
+            s.relax(sol.rtol)
+        self._record(op.step, cycle, phase)
+
+    def _speed(self, phase):
+        In = self.cfg.solver.inertial_number
+        if phase in ("compress", "release"):
+            return In * 0.5 * self.net.width / self.T_b
+        return In * self.l / self.T_b
+
+    # ------------------------------------------------------------------ operations
+    def _set_gamma_targets(self, gamma, mode):
+        L0 = self.net.width
+        left, right = self.sim.plates
+        if mode == "symmetric":
+            lx, rx = 0.5 * gamma * L0, L0 - 0.5 * gamma * L0
+        else:
+            lx, rx = 0.0, L0 - gamma * L0
+        return [(left, np.array([lx, 0.0])), (right, np.array([rx, 0.0]))]
+
+    def _compress(self, op, gamma, phase):
+        g0 = self.sim.gamma
+        first = self.writer.records
+        self._move(self._set_gamma_targets(gamma, op.mode), op, -1, phase, 0.005 * self.net.width)
+        self.zero, self.reference = {}, None
+        if phase == "compress":
+            ser = self.writer.h5.f["series"]
+            self.loading_curves.append((ser["gamma"][first - 1 if first else 0:],
+                                        ser["sigma_plate"][first - 1 if first else 0:], g0))
+            key = round(gamma, 6)
+            new = self.profile()
+            if key in self.erase_ref and self.sites and g0 == 0.0:
+                old = self.erase_ref[key]
+                dents = [np.nanmean((old - new)[np.abs(self.bins - xc) <= hw]) for xc, hw in self.sites]
+                both = np.isfinite(old) & np.isfinite(new)
+                self.writer.erase({"gamma": gamma, "I_d_old_sites": float(np.nanmean(dents)),
+                                   "rms": float(np.sqrt(np.mean((new - old)[both] ** 2))),
+                                   "sites": len(self.sites)})
+                self.sites = []
+            self.erase_ref.setdefault(key, new)
+
+    def _ensure_zero(self, names):
+        if self.reference is None:
+            self.sim.relax(self.cfg.solver.rtol)
+            self.reference = self.profile()
+        md = self.sim.model
+        for n in names:
+            if n in self.zero:
+                continue
+            ind = self._indenter(n)
+            y0 = first_contact_height(self.sim.x, md.seg, md.seg_r, ind.position[0], ind.shape,
+                                      ind.size)
+            if not math.isfinite(y0):
+                raise InputError(f"indenters.{n}.x", "the indenter misses the sample")
+            self.zero[n] = y0
+            ind.position = np.array([ind.position[0], y0 + self._clearance(ind)])
+        self.sim.relax(self.cfg.solver.rtol)
+
+    def _clearance(self, ind):
+        return 0.25 * self.l
+
+    def _indent(self, op, cycle_index):
+        self._ensure_zero(op.names)
+        cyc = _Cycle(cycle_index, op.protocol, op.names, self.writer.records, op.value)
+        targets = [(self._indenter(n), np.array([self._indenter(n).position[0],
+                                                 self.zero[n] - op.value])) for n in op.names]
+        self._move(targets, op, cycle_index, "load", self.l / self.cfg.output.samples_per_rod)
+        cyc.profile_max = self.profile()
+        self._snapshot(f"cycle{cycle_index}_max")
+        return cyc
+
+    def _withdraw(self, op, cyc):
+        targets = [(self._indenter(n), np.array([self._indenter(n).position[0],
+                                                 self.zero[n] + self._clearance(self._indenter(n))]))
+                   for n in cyc.names]
+        self._move(targets, op, cyc.index, "unload", self.l / self.cfg.output.samples_per_rod)
+        self._snapshot(f"cycle{cyc.index}_after")
+        after = self.profile()
+        ser = self.writer.h5.f["series"]
+        last = self.writer.records
+        depth = ser["depth"][cyc.first:last]
+        force = ser["indenter_force"][cyc.first:last, :, 1]
+        for n in cyc.names:
+            k = [i.name for i in self.sim.indenters].index(n)
+            ind = self._indenter(n)
+            ob = cycle_observables(depth[:, k], force[:, k])
+            hw = footprint_half_width(ind.shape, ind.size, ob["I_c"])
+            foot = np.abs(self.bins - ind.position[0]) <= max(hw, 0.5 * (self.bins[1] - self.bins[0]))
+            I_d_s = float(np.nanmean(self.reference[foot] - after[foot]))
+            x, h = dent_profile(self.bins, self.reference - cyc.profile_max, ind.position[0], hw)
+            paper, free = fit_decay(x, h, I=ob["I_c"]), fit_decay(x, h)
+            self.sites.append((float(ind.position[0]), hw))
+            self.writer.cycle({
+                "index": cyc.index, "protocol": cyc.protocol, "indenter": n,
+                "gamma": self.sim.gamma, "mu": self.mu, **ob, "I_d_surface": I_d_s,
+                "D": paper["D"], "D_err": paper["D_err"], "D_free": free["D"],
+                "A_free": free["A"], "x": float(ind.position[0]), "half_width": hw,
+                "first_record": cyc.first, "last_record": last - 1,
+                "profile_max": cyc.profile_max, "profile_after": after,
+                "reference": self.reference})
+
+    def _hold(self, op):
+        s = self.sim
+        n = int(math.ceil(op.value / s.dt))
+        if n > 50_000_000:
+            raise InputError(f"steps[{op.step}].time", f"needs {n} explicit steps of {s.dt:.3g} s; "
+                             "use a shorter hold")
+        chunk = max(1, n // 50)
+        done = 0
+        while done < n:
+            s.run(min(chunk, n - done))
+            done += min(chunk, n - done)
+            self._record(op.step, -1, "hold")
+
+    def run(self):
+        """Execute every operation; the run directory is complete (or, when interrupted, holds
+        everything finished) when this returns or raises."""
+        cycle, open_cycle = 0, None
+        try:
+            self._record(-1, -1, "idle")
+            for q, op in enumerate(self.ops):
+                if op.kind == "compress":
+                    self._compress(op, op.value, "compress")
+                elif op.kind == "release":
+                    self._compress(op, 0.0, "release")
+                elif op.kind == "indent":
+                    if open_cycle is not None:
+                        raise InputError(f"steps[{op.step}]", "indent while a cycle is open; "
+                                         "withdraw first")
+                    open_cycle = self._indent(op, cycle)
+                elif op.kind == "withdraw":
+                    if open_cycle is None:
+                        raise InputError(f"steps[{op.step}]", "withdraw without an indent")
+                    self._withdraw(op, open_cycle)
+                    open_cycle = None
+                    cycle += 1
+                elif op.kind == "hold":
+                    self._hold(op)
+                elif op.kind == "friction":
+                    self.mu = op.value
+                    self.sim.set_friction(op.value)
+                    self.zero, self.reference = {}, None
+                    self.sim.relax(self.cfg.solver.rtol)
+                elif op.kind == "reset":
+                    self._new_sim()
+                    self._record(op.step, -1, "idle")
+                self.progress((q + 1) / len(self.ops), f"{op.kind} {op.protocol if op.kind in ('indent', 'withdraw') else ''}".strip())
+        finally:
+            self.writer.set_compression(self._compression())
+            self.writer.close()
+        return self.writer.summary()
+
+    def _compression(self):
+        """Compression observables of the longest loading curve that starts from gamma = 0."""
+        best = None
+        for g, sig, g0 in self.loading_curves:
+            if g0 == 0.0 and (best is None or g.max() > best[0].max()):
+                best = (np.asarray(g), np.asarray(sig))
+        if best is None:
+            return {}
+        return compression_observables(*best)
+
+
+def run_config(cfg: C.RunConfig, out, progress=None) -> dict:
+    """Run ``cfg`` into the run directory ``out``; returns the summary (also in summary.json)."""
+    return Runner(cfg, out, progress).run()

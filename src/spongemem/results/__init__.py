@@ -1,0 +1,1 @@
+"""Run directories: HDF5 time series, summary.json, snapshots, report."""

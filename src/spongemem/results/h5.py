@@ -1,0 +1,124 @@
+"""Append-only HDF5 time series with named dimensions and SI units, safe to interrupt.
+
+Every dataset grows along its first dimension and is flushed after each append; the file is
+written in SWMR mode (single writer, multiple readers), so a run killed at any point leaves
+a file that opens, with every record appended before the kill.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Column:
+    """One growing dataset: ``tail`` is the shape after the growing dimension, ``dims`` the
+    names of all dimensions, ``unit`` an SI unit string ('' for counts and labels)."""
+
+    tail: tuple
+    dims: tuple
+    unit: str
+    description: str
+    dtype: str = "f8"
+
+
+class SeriesFile:
+    """Groups of growing columns in one HDF5 file.
+
+    Parameters
+    ----------
+    path : path of the file (created, overwriting).
+    groups : {group: {name: Column}}; each group grows along its own first dimension.
+    coords : {dimension: (values, unit)} fixed coordinates (e.g. the profile bins x in m).
+    attrs : root attributes (JSON-serialisable values are stored as JSON strings).
+    """
+
+    def __init__(self, path, groups: dict, coords: dict, attrs: dict):
+        self.path = Path(path)
+        self.f = h5py.File(self.path, "w", libver="latest")
+        for k, v in attrs.items():
+            self.f.attrs[k] = v if isinstance(v, (str, int, float)) else json.dumps(v)
+        scales = {}
+        for dim, (values, unit) in coords.items():
+            values = np.asarray(values)
+            if values.dtype.kind in "UO":
+                d = self.f.create_dataset(dim, data=values.astype(object),
+                                          dtype=h5py.string_dtype())
+            else:
+                d = self.f.create_dataset(dim, data=values)
+            d.attrs["units"] = unit
+            d.make_scale(dim)
+            scales[dim] = d
+        self.groups = groups
+        self.n = {g: 0 for g in groups}
+        for g, cols in groups.items():
+            grp = self.f.create_group(g)
+            for name, c in cols.items():
+                dt = h5py.string_dtype() if c.dtype == "str" else c.dtype
+                d = grp.create_dataset(name, shape=(0, *c.tail), maxshape=(None, *c.tail),
+                                       dtype=dt, chunks=(256, *c.tail) if c.tail else (256,))
+                d.attrs["units"] = c.unit
+                d.attrs["description"] = c.description
+                d.attrs["dimensions"] = ",".join(c.dims)
+                for k, dim in enumerate(c.dims):
+                    if dim in scales:
+                        d.dims[k].attach_scale(scales[dim])
+        self.f.swmr_mode = True
+
+    def append(self, group: str, row: dict) -> None:
+        """Append one row (a value for every column of ``group``) and flush."""
+        k = self.n[group]
+        grp = self.f[group]
+        for name, c in self.groups[group].items():
+            d = grp[name]
+            d.resize(k + 1, axis=0)
+            d[k] = row[name]
+        self.n[group] = k + 1
+        self.f.flush()
+
+    def close(self, final_attrs: dict | None = None) -> None:
+        """Close; ``final_attrs`` are written after leaving SWMR mode (attributes cannot be
+        written while readers may be attached)."""
+        if self.f.id.valid:
+            self.f.close()
+        if final_attrs:
+            with h5py.File(self.path, "a") as f:
+                for k, v in final_attrs.items():
+                    f.attrs[k] = v if isinstance(v, (str, int, float)) else json.dumps(v)
+
+
+def read_group(path, group: str) -> dict:
+    """All columns of ``group`` as numpy arrays (strings decoded)."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        out = {}
+        for name, d in f[group].items():
+            a = d[()]
+            if d.dtype.kind == "O":
+                a = np.array([s.decode() if isinstance(s, bytes) else s for s in a], dtype=object)
+            out[name] = a
+        return out
+
+
+def read_attrs(path) -> dict:
+    """Root attributes, JSON strings decoded where they parse."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        out = {}
+        for k, v in f.attrs.items():
+            if isinstance(v, bytes):
+                v = v.decode()
+            if isinstance(v, str):
+                try:
+                    v = json.loads(v)
+                except ValueError:
+                    pass
+            out[k] = v
+        return out
+
+
+def read_coord(path, name: str) -> np.ndarray:
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        return f[name][()]

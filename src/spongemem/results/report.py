@@ -1,0 +1,66 @@
+"""A short Markdown report of a run directory: the table of cycles, the compression
+observables, the erase checks and the figures."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _mm(v):
+    return "-" if v is None or not np.isfinite(v) else f"{v * 1e3:.3f}"
+
+
+def _g(v, fmt="{:.4g}"):
+    return "-" if v is None or (isinstance(v, float) and not np.isfinite(v)) else fmt.format(v)
+
+
+def cycle_table(run) -> list[list[str]]:
+    """Rows of the cycle table (strings; lengths in mm, forces in mN, energies in nJ)."""
+    cyc = run["cycles"]
+    rows = []
+    for c in range(len(cyc["index"])):
+        Ic, Ids = float(cyc["I_c"][c]), float(cyc["I_d_surface"][c])
+        rows.append([str(int(cyc["index"][c])), str(cyc["protocol"][c]), str(cyc["indenter"][c]),
+                     f"{cyc['gamma'][c]:.3f}", f"{cyc['mu'][c]:g}", _mm(Ic),
+                     _mm(float(cyc["I_d_force"][c])), _mm(Ids),
+                     _g(Ids / Ic if Ic > 0 else None, "{:.3f}"),
+                     _g(float(cyc["dissipated_energy"][c]) * 1e9, "{:.4g}"), _mm(float(cyc["D"][c])),
+                     _g(float(cyc["F_max"][c]) * 1e3, "{:.4g}"), _g(float(cyc["F_min"][c]) * 1e3, "{:.4g}")])
+    return rows
+
+
+HEADER = ["cycle", "protocol", "indenter", "gamma", "mu", "I_c (mm)", "I_d force (mm)",
+          "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)", "F_max (mN)", "F_min (mN)"]
+
+
+def write_report(run, figures, extra: str = "") -> Path:
+    """Write ``report.md`` into the run directory and return its path."""
+    s = run["summary"]
+    lines = [f"# spongemem run: {s['config'].get('name', 'run')}", "",
+             f"spongemem {s['version']}. All values SI unless a column says otherwise; "
+             "definitions in shared/CONVENTIONS.md.", ""]
+    if extra:
+        lines += [extra, ""]
+    comp = s["compression"]
+    lines += ["## Compression", "",
+              f"- gamma_c = {_g(comp.get('gamma_c'), '{:.3f}')}",
+              f"- plateau stress = {_g(comp.get('plateau_stress'))} Pa",
+              f"- densification onset = {_g(comp.get('densification_gamma'), '{:.3f}')}", ""]
+    lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
+              "|" + "---|" * len(HEADER)]
+    lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
+    er = run["erase"]
+    if len(er.get("gamma", [])):
+        lines += ["", "## Erase checks (release, then re-compression to the same gamma)", "",
+                  "| gamma | old dents | mean dent left (mm) | RMS vs old reference (mm) |",
+                  "|---|---|---|---|"]
+        for k in range(len(er["gamma"])):
+            lines.append(f"| {er['gamma'][k]:.3f} | {int(er['sites'][k])} | "
+                         f"{_mm(float(er['I_d_old_sites'][k]))} | {_mm(float(er['rms'][k]))} |")
+    lines += ["", "## Figures", ""]
+    for p in figures:
+        lines.append(f"![{p.stem}](plots/{p.name})")
+    path = Path(run["dir"]) / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,180 @@
+"""The run directory (CONVENTIONS.md): ``results.h5``, ``summary.json``, ``snapshots/``,
+``plots/`` and ``report.md``; written as the run goes.
+
+``summary.json`` is rewritten atomically after every finished cycle, so an interrupted run
+always leaves the cycles it finished readable there and in ``results.h5``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from spongemem import __version__
+from spongemem.results.h5 import Column, SeriesFile, read_attrs, read_coord, read_group
+
+CYCLE_KEYS = ("index", "protocol", "gamma", "mu", "I_c", "I_d_force", "I_d_surface",
+              "dissipated_energy", "D", "F_max", "F_min")
+COMPRESSION_KEYS = ("gamma_c", "plateau_stress", "densification_gamma")
+ENERGIES = ("kinetic", "stretch", "bend", "contact_normal", "contact_tangential", "gravity",
+            "dissipated_friction", "dissipated_viscous", "work_bodies")
+PHASES = ("idle", "load", "unload", "compress", "release", "hold", "relax")
+
+
+def series_columns(K: int, B: int) -> dict:
+    """Columns of the ``series`` group for K indenters and B profile bins."""
+    c = Column
+    return {
+        "time": c((), ("record",), "s", "simulated (or measured) time"),
+        "gamma": c((), ("record",), "1", "global strain (L0 - L) / L0"),
+        "step": c((), ("record",), "", "index of the config step", "i8"),
+        "cycle": c((), ("record",), "", "cycle index, -1 outside cycles", "i8"),
+        "phase": c((), ("record",), "", "index into the 'phases' attribute", "i8"),
+        "plate_force": c((2, 2), ("record", "plate", "component"), "N",
+                         "force of the sample on each plate"),
+        "sigma_plate": c((), ("record",), "Pa", "mean plate normal stress, compression > 0"),
+        "indenter_position": c((K, 2), ("record", "indenter", "component"), "m",
+                               "indenter tip (lowest point)"),
+        "depth": c((K,), ("record", "indenter"), "m", "indentation depth I, NaN before a zero"),
+        "indenter_force": c((K, 2), ("record", "indenter", "component"), "N",
+                            "force of the sample on the indenter; [..., 1] is F_ind"),
+        "energy": c((len(ENERGIES),), ("record", "energy"), "J", "energies of the layer"),
+        "contacts": c((3,), ("record", "contact_kind"), "", "rod-rod contacts", "i8"),
+        "max_overlap": c((), ("record",), "1", "largest contact overlap / r"),
+        "profile": c((B,), ("record", "x"), "m", "top-surface height h(x)"),
+    }
+
+
+def cycle_columns() -> dict:
+    c = Column
+    return {
+        "index": c((), ("cycle",), "", "cycle number", "i8"),
+        "protocol": c((), ("cycle",), "", "P1, P2 or indent", "str"),
+        "indenter": c((), ("cycle",), "", "indenter name", "str"),
+        "gamma": c((), ("cycle",), "1", "strain during the cycle"),
+        "mu": c((), ("cycle",), "1", "rod-rod friction coefficient"),
+        "I_c": c((), ("cycle",), "m", "maximum depth"),
+        "I_d_force": c((), ("cycle",), "m", "depth where F_ind returns to 0 (NaN: never)"),
+        "I_d_surface": c((), ("cycle",), "m", "residual dent below the reference profile"),
+        "dissipated_energy": c((), ("cycle",), "J", "loop area of F_ind dI"),
+        "D": c((), ("cycle",), "m", "decay length, h = I_c exp(-x/D) at maximum depth"),
+        "D_err": c((), ("cycle",), "m", "standard error of D"),
+        "D_free": c((), ("cycle",), "m", "decay length with a free amplitude"),
+        "A_free": c((), ("cycle",), "m", "amplitude of the free fit"),
+        "F_max": c((), ("cycle",), "N", "largest F_ind"),
+        "F_min": c((), ("cycle",), "N", "smallest F_ind (grip < 0)"),
+        "x": c((), ("cycle",), "m", "indenter position along x"),
+        "half_width": c((), ("cycle",), "m", "footprint half-width at I_c"),
+        "first_record": c((), ("cycle",), "", "first series record of the cycle", "i8"),
+        "last_record": c((), ("cycle",), "", "last series record of the cycle", "i8"),
+        "profile_max": c(("B",), ("cycle", "x"), "m", "surface at maximum depth"),
+        "profile_after": c(("B",), ("cycle", "x"), "m", "surface after withdrawal"),
+        "reference": c(("B",), ("cycle", "x"), "m", "reference surface (same gamma, unindented)"),
+    }
+
+
+def erase_columns() -> dict:
+    c = Column
+    return {
+        "gamma": c((), ("erase",), "1", "strain re-compressed to"),
+        "I_d_old_sites": c((), ("erase",), "m", "mean dent left at the old sites"),
+        "rms": c((), ("erase",), "m", "RMS of new surface minus the old reference"),
+        "sites": c((), ("erase",), "", "number of old dents", "i8"),
+    }
+
+
+def _fix_bins(cols: dict, B: int) -> dict:
+    out = {}
+    for k, c in cols.items():
+        tail = tuple(B if t == "B" else t for t in c.tail)
+        out[k] = Column(tail, c.dims, c.unit, c.description, c.dtype)
+    return out
+
+
+def _clean(v):
+    if v is None:
+        return None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return None if not math.isfinite(float(v)) else float(v)
+    return v
+
+
+def write_json_atomic(path: Path, data) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, allow_nan=False))
+    os.replace(tmp, path)
+
+
+class RunWriter:
+    """Writes one run directory as the run goes.
+
+    Parameters
+    ----------
+    out : directory (created; an existing ``results.h5`` is replaced).
+    config : the validated config as a JSON-able dict (embedded in both files).
+    indenters : names; ``bins`` : profile bin centres x (m).
+    """
+
+    def __init__(self, out, config: dict, indenters, bins, *, attrs: dict | None = None):
+        self.dir = Path(out)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        (self.dir / "plots").mkdir(exist_ok=True)
+        self.config = config
+        B = len(bins)
+        groups = {"series": series_columns(len(indenters), B),
+                  "cycles": _fix_bins(cycle_columns(), B), "erase": erase_columns()}
+        coords = {"x": (np.asarray(bins, float), "m"), "plate": (np.array(["left", "right"]), ""),
+                  "component": (np.array(["x", "y"]), ""), "indenter": (np.array(list(indenters)), ""),
+                  "energy": (np.array(ENERGIES), ""),
+                  "contact_kind": (np.array(["total", "sticking", "sliding"]), "")}
+        meta = {"version": __version__, "config": config, "phases": list(PHASES),
+                "conventions": "shared/CONVENTIONS.md; SI units", **(attrs or {})}
+        self.h5 = SeriesFile(self.dir / "results.h5", groups, coords, meta)
+        self.cycles: list[dict] = []
+        self.compression = {k: None for k in COMPRESSION_KEYS}
+        self._summary()
+
+    @property
+    def records(self) -> int:
+        return self.h5.n["series"]
+
+    def record(self, row: dict) -> None:
+        self.h5.append("series", row)
+
+    def cycle(self, row: dict) -> None:
+        self.h5.append("cycles", {k: (np.nan if v is None else v) for k, v in row.items()})
+        self.cycles.append({k: _clean(row[k]) for k in CYCLE_KEYS})
+        self._summary()
+
+    def erase(self, row: dict) -> None:
+        self.h5.append("erase", row)
+
+    def set_compression(self, values: dict) -> None:
+        self.compression = {k: _clean(values.get(k)) for k in COMPRESSION_KEYS}
+        self._summary()
+
+    def summary(self) -> dict:
+        return {"version": __version__, "config": self.config, "cycles": self.cycles,
+                "compression": self.compression}
+
+    def _summary(self):
+        write_json_atomic(self.dir / "summary.json", self.summary())
+
+    def close(self, extra_attrs: dict | None = None) -> None:
+        self._summary()
+        self.h5.close({"compression": self.compression, **(extra_attrs or {})})
+
+
+def load_run(path) -> dict:
+    """Read a run directory: ``summary``, ``series``, ``cycles``, ``erase``, ``x``, ``attrs``."""
+    p = Path(path)
+    summary = json.loads((p / "summary.json").read_text())
+    h5 = p / "results.h5"
+    return {"summary": summary, "series": read_group(h5, "series"),
+            "cycles": read_group(h5, "cycles"), "erase": read_group(h5, "erase"),
+            "x": read_coord(h5, "x"), "attrs": read_attrs(h5), "dir": p}

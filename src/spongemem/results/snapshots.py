@@ -1,0 +1,57 @@
+"""Network snapshots for ParaView: one VTU file per snapshot (rods as line cells) and a
+``snapshots.pvd`` collection with their times.
+
+Per segment (cell data): ``contact_state`` (0 free, 1 sticking, 2 sliding: the worst of its
+rod-rod contacts), ``tension`` (axial force, N, positive in tension), ``rod`` (rod index);
+per node (point data): ``radius`` (m). Coordinates in m, z = 0.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+
+def segment_state(n_segments: int, pairs: np.ndarray, states: np.ndarray) -> np.ndarray:
+    """Contact state per segment from the contacting segment pairs and their states."""
+    out = np.zeros(n_segments, np.int8)
+    if len(pairs):
+        for col in (0, 1):
+            np.maximum.at(out, pairs[:, col], states.astype(np.int8))
+    return out
+
+
+def segment_tension(x, seg, l0, k) -> np.ndarray:
+    """Axial force k (|x_b - x_a| - l0) per segment (N)."""
+    d = np.linalg.norm(x[seg[:, 1]] - x[seg[:, 0]], axis=1)
+    return k * (d - l0)
+
+
+class SnapshotWriter:
+    """Writes ``snapshots/NNNN_label.vtu`` and keeps ``snapshots/snapshots.pvd`` current."""
+
+    def __init__(self, directory):
+        self.dir = Path(directory)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.entries: list[tuple[float, str]] = []
+
+    def write(self, label: str, time: float, x, seg, node_r, state, tension, rod) -> Path:
+        name = f"{len(self.entries):04d}_{label}.vtu"
+        pts = np.column_stack([x, np.zeros(len(x))])
+        mesh = meshio.Mesh(pts, [("line", np.asarray(seg, np.int64))],
+                           point_data={"radius": np.asarray(node_r, float)},
+                           cell_data={"contact_state": [np.asarray(state, np.int32)],
+                                      "tension": [np.asarray(tension, float)],
+                                      "rod": [np.asarray(rod, np.int32)]})
+        path = self.dir / name
+        mesh.write(path, file_format="vtu", binary=True)
+        self.entries.append((float(time), name))
+        self._pvd()
+        return path
+
+    def _pvd(self):
+        rows = "\n".join(f'    <DataSet timestep="{t:.9g}" file="{n}"/>' for t, n in self.entries)
+        (self.dir / "snapshots.pvd").write_text(
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
+            f'  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n')

@@ -1,0 +1,93 @@
+"""Run directories: the summary has exactly the conventions' keys, files carry SI units and
+the config, and an interrupted run (SIGINT or SIGKILL) keeps every finished cycle readable."""
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from spongemem.results.rundir import CYCLE_KEYS, RunWriter, load_run
+
+TINY = """
+name = "tiny"
+[network]
+nx = 4
+ny = 3
+[[indenters]]
+diameter = 1e-3
+[output]
+samples_per_rod = 2
+snapshots = false
+[solver]
+inertial_number = 0.1
+[[steps]]
+type = "compress"
+gamma = 0.3
+[[steps]]
+type = "p2"
+I_c = { start = 2.5e-4, stop = 5e-3, step = 2.5e-4 }
+"""
+
+
+def test_writer_round_trip(tmp_path):
+    w = RunWriter(tmp_path, {"name": "x"}, ["a"], np.linspace(0, 1e-3, 5))
+    row = {"time": 0.0, "gamma": 0.1, "step": 0, "cycle": -1, "phase": 0,
+           "plate_force": np.ones((2, 2)), "sigma_plate": 1.0,
+           "indenter_position": np.zeros((1, 2)), "depth": np.array([np.nan]),
+           "indenter_force": np.zeros((1, 2)), "energy": np.zeros(9), "contacts": np.zeros(3),
+           "max_overlap": 0.0, "profile": np.zeros(5)}
+    w.record(row)
+    w.record({**row, "time": 1.0})
+    w.close()
+    run = load_run(tmp_path)
+    assert set(run["summary"]) == {"version", "config", "cycles", "compression"}
+    assert run["series"]["time"].tolist() == [0.0, 1.0]
+    with h5py.File(tmp_path / "results.h5") as f:
+        assert f["series/sigma_plate"].attrs["units"] == "Pa"
+        assert f["series/profile"].dims[1][0].name.endswith("x")
+        assert json.loads(f.attrs["config"]) == {"name": "x"}
+
+
+def _start(tmp_path):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(TINY)
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "spongemem.cli", "run", str(cfg), "--out",
+                             str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
+    t0 = time.time()
+    while time.time() - t0 < 240:
+        try:
+            if len(json.loads((out / "summary.json").read_text())["cycles"]) >= 2:
+                break
+        except (OSError, ValueError):
+            pass
+        if proc.poll() is not None:
+            pytest.fail(f"run ended early: {proc.stderr.read()}")
+        time.sleep(0.2)
+    else:
+        proc.kill()
+        pytest.fail("no cycle finished in 240 s")
+    return proc, out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_interrupted_run_keeps_finished_cycles(tmp_path, sig):
+    proc, out = _start(tmp_path)
+    proc.send_signal(sig)
+    proc.wait(60)
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130
+        assert "kept" in proc.stderr.read()
+    s = json.loads((out / "summary.json").read_text())
+    assert len(s["cycles"]) >= 2
+    assert set(s["cycles"][0]) == set(CYCLE_KEYS)
+    run = load_run(out)
+    n = len(run["cycles"]["index"])
+    assert n >= len(s["cycles"]) - 1 and n >= 1
+    assert len(run["series"]["time"]) > 3
+    assert np.all(np.diff(run["series"]["time"]) >= 0)
