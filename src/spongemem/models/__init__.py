@@ -13,6 +13,7 @@ indenter, positive up) along an indenter depth history (m, > 0 into the sample),
 from spongemem.models.block import BlockModel, f_plate
 from spongemem.models.chain import ChainModel
 from spongemem.models.paths import cycle, cycle_observables, p1_paths, p2_path
+from spongemem.models.preisach import PreisachModel
 
-__all__ = ["BlockModel", "ChainModel", "f_plate", "cycle", "cycle_observables", "p1_paths",
+__all__ = ["BlockModel", "ChainModel", "PreisachModel", "f_plate", "cycle", "cycle_observables", "p1_paths",
            "p2_path"]

@@ -1,0 +1,214 @@
+"""Physics tests of the reduced models (block, chain, Preisach ensemble) and their fits."""
+import numpy as np
+import pytest
+
+from spongemem.models import BlockModel, ChainModel, cycle, cycle_observables, p1_paths, p2_path
+from spongemem.models.block import f_plate
+from spongemem.models.paths import cycle_slices
+from spongemem.models.fit import fit_block, fit_chain, fit_preisach, plot_fit
+from spongemem.models.preisach import PreisachModel
+from spongemem.models.synthetic import synthetic_loops
+
+MM = 1e-3
+
+
+def p1_observables(model, I_c_list, step=0.1 * MM):
+    """(I_c, I_d surface, loop area) of P1 cycles (erase before each)."""
+    out = []
+    for p in p1_paths(I_c_list, step):
+        F = model.force(p, reset=True)
+        o = cycle_observables(p, F)[0]
+        out.append((o["I_c"], model.surface_depth(), o["dissipated_energy"]))
+    return np.array(out)
+
+
+# ------------------------------------------------------------------------------- block
+def test_block_closed_form_matches_return_mapping():
+    b = BlockModel(k=100.0, mu=0.5, f_plate=f_plate(8000.0, np.pi * 2.5e-3 ** 2))
+    rng = np.random.default_rng(0)
+    walk = np.clip(np.cumsum(rng.normal(0, 0.2 * MM, 3000)), 0, None)
+    walk[500:510] = walk[499]                          # holds
+    for path in (p2_path([0.3 * MM, 0.6 * MM, 1.2 * MM, 2.5 * MM], 0.02 * MM), walk):
+        F_step = b.force(path)
+        F_closed = b.force_closed_form(path)
+        assert np.max(np.abs(F_step - F_closed)) <= 1e-9 * np.max(np.abs(F_closed))
+
+
+def test_block_eq2_residual_dent_and_loop_area():
+    b = BlockModel(k=100.0, mu=0.5, f_plate=0.2)      # f_s/k = 1 mm
+    for I_c in (0.3 * MM, 0.9 * MM, 2 * MM, 5 * MM):
+        path = np.concatenate([[0.0], cycle(I_c, 0.01 * MM)])
+        F = b.force(path)
+        x_d = b.surface_depth()
+        expect = I_c if b.k * I_c < b.f_s else b.f_s / b.k
+        assert x_d == pytest.approx(expect, rel=1e-12)
+        assert b.x_d(I_c) == pytest.approx(expect, rel=1e-12)
+        assert F.max() == pytest.approx(b.k * I_c + b.f_s, rel=1e-12)     # eq. 1
+        area = cycle_observables(path, F)[0]["dissipated_energy"]
+        # the closed form is exact; the trapezoid smears each force jump (f_s at I = 0+,
+        # 2 f_s at the turning point) over one 0.01 mm sample: error <= 2 f_s step
+        assert abs(area - b.loop_area(I_c)) <= 2 * b.f_s * 0.01 * MM
+    assert np.all(F >= 0)                               # the indenter never pulls
+
+
+# ------------------------------------------------------------------------------- chain
+@pytest.mark.parametrize("sliding", [False, True])
+def test_chain_dent_decays_with_analytic_length(sliding):
+    # sticking: thresholds never reached; sliding: f_plate = 0, every moved block slips
+    c = ChainModel(n_blocks=161, f_plate=0.0 if sliding else 10.0)
+    c.force(np.linspace(0, 5 * MM, 11))
+    x, u = c.profile()
+    D = c.decay_length(sliding=sliding)
+    right = np.arange(c.n_blocks) > c.n_blocks // 2
+    sel = right & (x > 0) & (x < 4 * D)
+    D_fit = -1.0 / np.polyfit(x[sel], np.log(u[sel]), 1)[0]
+    assert D_fit == pytest.approx(D, rel=0.02)
+    # friction localizes differently from elasticity: the two lengths really differ
+    assert abs(c.decay_length(True) / c.decay_length(False) - 1) > 0.2
+
+
+def test_chain_single_jenkins_limit():
+    # negligible coupling: the punched block is a Jenkins element with a growing threshold
+    c = ChainModel(k=5.0, k_c=1e-9, mu=0.5, f_plate=0.002, beta=1.0, n_blocks=3, n_punch=1)
+    for I_c in (2 * MM, 7 * MM):
+        c.force(np.concatenate([[0.0], cycle(I_c, 0.05 * MM)]))
+        expect = (1 - c.mu * c.beta) * I_c - c.mu * c.f_plate / c.k
+        assert c.surface_depth() == pytest.approx(expect, rel=1e-6)
+
+
+def test_chain_memory_grows_and_area_is_quadratic():
+    Ics = np.array([2, 4, 8, 16]) * MM
+    obs = p1_observables(ChainModel(), Ics)
+    I_d = obs[:, 1]
+    assert np.all(np.diff(I_d) > 0)
+    assert I_d[-1] / I_d[-2] > 1.8                      # no saturation (x2 in I_c -> ~x2)
+    block = BlockModel(k=5.0, mu=0.5, f_plate=0.002)     # same k and mu*f: saturates at f_s/k
+    assert I_d[-1] > 10 * block.f_s / block.k
+    p = np.polyfit(np.log(obs[:, 0]), np.log(obs[:, 2]), 1)[0]
+    assert 1.7 <= p <= 2.3
+
+
+def test_chain_return_point_memory_p2():
+    c = ChainModel()
+    step = 0.1 * MM
+    virgin = np.linspace(0, 12 * MM, 121)
+    F_v = c.force(virgin)
+    states = {}
+    for j, I in enumerate(virgin):                       # states on the virgin curve
+        c.force(virgin[: j + 1])
+        states[round(I / step)] = c.u.copy()
+    path = p2_path([3 * MM, 6 * MM, 12 * MM], step)
+    F = c.force(path, reset=True)
+    scale = np.max(F_v)
+    # each reload rejoins the virgin curve where the previous cycle left it, and follows it
+    ref = np.interp(path, virgin, F_v)
+    slices = cycle_slices(path)
+    for prev_Ic, sl in zip([3 * MM, 6 * MM], slices[1:]):
+        I, Fs, R = path[sl], F[sl], ref[sl]
+        load = np.arange(I.size) <= np.argmax(I)
+        on = load & (I >= prev_Ic - 1e-15)
+        assert np.max(np.abs(Fs[on] - R[on])) <= 1e-9 * scale
+        inside = load & ~on & (I > 0)
+        assert np.all(Fs[inside] <= R[inside] + 1e-12)      # the stored dent lowers the force
+        assert np.any(Fs[inside] < R[inside] - 0.05 * scale)
+    # state identity at the return point
+    j = int(np.nonzero(np.isclose(path, 6 * MM))[0][1])  # 6 mm reached again in cycle 3
+    c.force(path[: j + 1])
+    assert np.max(np.abs(c.u - states[60])) <= 1e-9 * 6 * MM
+
+
+def test_chain_step_size_independent():
+    c = ChainModel()
+    c.force(p2_path([3 * MM, 6 * MM], 0.05 * MM))
+    fine, F_fine = c.u.copy(), c.surface_depth()
+    c.force(p2_path([3 * MM, 6 * MM], 1.0 * MM))
+    assert np.max(np.abs(c.u - fine)) <= 1e-12
+    assert c.surface_depth() == pytest.approx(F_fine, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------- Preisach
+def _pm():
+    return PreisachModel.from_params({"k0": 20.0, "k_sum": 30.0, "r_med": 1 * MM, "sigma": 0.8})
+
+
+def test_preisach_return_point_memory():
+    pm = _pm()
+    pts = [0, 8, 3, 6, 4, 6]                             # the 6-4-6 minor loop closes at 6
+    path = np.concatenate([np.linspace(a, b, 41)[1:] for a, b in zip(pts[:-1], pts[1:])]) * MM
+    F = pm.force(np.concatenate([[0.0], path]))
+    i1 = 40 * 3                                          # end of 3 -> 6 (1 + 3 legs of 40)
+    assert F[i1] == pytest.approx(F[-1], rel=1e-12)
+    pm.force(np.concatenate([[0.0], path[:i1]]))
+    g1 = pm.g.copy()
+    pm.force(np.concatenate([[0.0], path]))
+    assert np.max(np.abs(pm.g - g1)) <= 1e-12 * np.max(pm.f_j)
+
+
+def test_preisach_wiping_out():
+    pm = _pm()
+    pts = [0, 8, 2, 6, 3, 5, 10]
+    path = np.concatenate([np.linspace(a, b, 61)[1:] for a, b in zip(pts[:-1], pts[1:])]) * MM
+    F = pm.force(np.concatenate([[0.0], path]))[1:]
+    g_hist = pm.g.copy()
+    last = path[-60:]
+    F_v = pm.virgin_force(last)
+    beyond = last > 8 * MM + 1e-12
+    assert np.max(np.abs(F[-60:][beyond] - F_v[beyond])) <= 1e-12 * F_v.max()
+    pm.force(np.array([0.0, 10 * MM]))                   # virgin state at the same depth
+    assert np.max(np.abs(pm.g - g_hist)) <= 1e-12 * np.max(pm.f_j)
+
+
+def test_preisach_from_chain_virgin_curve_reproduces_chain_loops():
+    c = ChainModel(beta=0.0)                             # constant thresholds: Masing-like
+    Iv = np.linspace(0, 16 * MM, 161)
+    pm = PreisachModel.from_virgin_curve(Iv, c.force(Iv))
+    path = p2_path([4 * MM, 8 * MM, 16 * MM], 0.1 * MM)
+    F_c, F_p = c.force(path), pm.force(path)
+    assert np.max(np.abs(F_c - F_p)) <= 0.01 * np.max(F_c)
+    assert pm.surface_depth() == pytest.approx(c.surface_depth(), rel=0.01)
+
+
+# --------------------------------------------------------------------------------- fits
+PATH = p2_path([2 * MM, 4 * MM, 6 * MM, 8 * MM], 0.2 * MM)
+
+
+def _check(result, truth, rel=0.05):
+    for n, v in truth.items():
+        assert result.values[n] == pytest.approx(v, rel=rel), n
+        assert np.isfinite(result.stderr[n]) and result.stderr[n] > 0
+        assert abs(result.values[n] - v) <= 3 * result.stderr[n] + 0.01 * abs(v), n  # honest errors
+    assert result.rms_rel == pytest.approx(0.02, rel=0.25)  # the noise level, not more
+
+
+def test_fit_block_recovers_parameters():
+    b = BlockModel(k=100.0, mu=0.5, f_plate=0.157)
+    d, f, _ = synthetic_loops(b, PATH, seed=11)
+    r = fit_block(d, f, f_plate=0.157)
+    _check(r, {"k": 100.0, "mu_f": 0.5 * 0.157})
+    assert r.model.mu == pytest.approx(0.5, rel=0.05)
+
+
+def test_fit_chain_recovers_parameters():
+    c = ChainModel(f_plate=0.01)                        # mu f_plate = 5 mN, mu beta = 0.5
+    d, f, _ = synthetic_loops(c, PATH, seed=12)
+    r = fit_chain(d, f, start={"k": 3.0, "mu_f": 0.002, "mu_beta": 0.3})
+    _check(r, {"k": 5.0, "mu_f": 0.005, "mu_beta": 0.5})
+
+
+def test_fit_preisach_recovers_parameters_and_plots():
+    # all slip lengths (r_med e^{+-3 sigma} = 0.7-5.7 mm) inside the tested depths (an element
+    # that never slips is indistinguishable from k0) and resolved by many samples
+    truth = {"k0": 20.0, "k_sum": 30.0, "r_med": 2 * MM, "sigma": 0.35}
+    d, f, _ = synthetic_loops(PreisachModel.from_params(truth), PATH, seed=13)
+    r = fit_preisach(d, f, start={"k0": 10.0, "k_sum": 20.0, "r_med": 1 * MM, "sigma": 0.5})
+    _check(r, truth)
+    fig = plot_fit(r, d, f)
+    assert fig.axes[0].get_xlabel().endswith("(m)")
+
+
+def test_synthetic_is_seeded():
+    b = BlockModel(k=100.0, mu=0.5, f_plate=0.157)
+    a1 = synthetic_loops(b, PATH, seed=5)[1]
+    a2 = synthetic_loops(b, PATH, seed=5)[1]
+    assert np.array_equal(a1, a2)
+    assert not np.array_equal(a1, synthetic_loops(b, PATH, seed=6)[1])
