@@ -117,6 +117,29 @@ def test_chain_return_point_memory_p2():
     assert np.max(np.abs(c.u - states[60])) <= 1e-9 * 6 * MM
 
 
+def test_chain_steps_are_equilibria_with_monotone_motion():
+    # checks the solver's premises: Coulomb bounds hold, free blocks are in equilibrium, and
+    # each block moves in the punch's direction during a monotone step (comparison principle)
+    c = ChainModel(n_blocks=41)
+    path = p2_path([2 * MM, 5 * MM], 0.25 * MM)
+    c.reset()
+    u_old = c.u.copy()
+    for n in range(1, path.size):
+        c.force(path[n:n + 1], reset=False)
+        dI = path[n] - path[n - 1]
+        assert np.all(np.sign(dI) * (c.u - u_old) >= -1e-15)
+        tau = c.mu * (c.f_plate + c.beta * c.k * c.umax)
+        assert np.all(np.abs(c.g) <= tau * (1 + 1e-12) + 1e-15)
+        lap = np.zeros_like(c.u)
+        lap[:-1] += c.u[:-1] - c.u[1:]
+        lap[1:] += c.u[1:] - c.u[:-1]
+        r = c.g + c.k_e * c.u + c.k_c * lap
+        assert np.max(np.abs(r[~c.punched])) <= 1e-10 * max(np.max(np.abs(c.g)), 1e-12)
+        assert np.all(r[c.punched] >= -1e-12) and c.F == pytest.approx(
+            np.sum(r[c.punched & (np.abs(c.u - path[n]) < 1e-15)]), abs=1e-12)
+        u_old = c.u.copy()
+
+
 def test_chain_step_size_independent():
     c = ChainModel()
     c.force(p2_path([3 * MM, 6 * MM], 0.05 * MM))
