@@ -27,7 +27,10 @@ Analytic decay length.  Where the Jenkins elements stick, each block has ground 
 with ``cosh(a / D) = 1 + K / (2 k_c)``, i.e. ``D = a / arccosh(1 + K / (2 k_c))``.  Where they
 slide on a growing threshold (virgin loading, ``f_plate = 0``) the ground stiffness is
 ``k_e + mu beta k`` instead: ``D_slip = a / arccosh(1 + (k_e + mu beta k) / (2 k_c))``; friction
-sets how localized the dent is.
+sets how localized the dent is.  Caveat: with ``mu beta < 1`` sliding softens the ground, so at
+equal k, k_c the sliding dent is *longer* than the sticking one (defaults: 7.08 vs 5.01 mm); the
+paper's more localized plastic dent then requires the collapsed state to have a larger
+``k_e``/``k`` or a smaller ``k_c`` than the elastic state, which the model does not predict.
 
 Algorithm (exact, incremental)
 ------------------------------
