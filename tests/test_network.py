@@ -89,8 +89,8 @@ def test_cli_version_and_bad_input():
     run = CliRunner()
     res = run.invoke(app, ["--version"])
     assert res.exit_code == 0 and sm.__version__ in res.output
-    for args, field in ((["demo", "--mu", "-1"], "mu"), (["demo", "--gamma", "1.5"], "gamma"),
-                        (["demo", "--nx", "1"], "nx")):
+    for args, field in ((["run", "missing.toml", "--out", "x"], "config"),
+                        (["plot", "/nonexistent-run"], "run_dir")):
         res = run.invoke(app, args)
         assert res.exit_code == 2, res.output
         lines = [ln for ln in res.output.splitlines() if ln.strip()]
