@@ -72,11 +72,15 @@ def _plot(out: Path, con=None):
     run = load_run(out)
     figs = plot_run(run)
     rep = write_report(run, figs)
+    # the console gets the columns that decide the paper's claims; report.md has them all
+    keep = [HEADER.index(h) for h in ("cycle", "protocol", "gamma", "mu", "I_c (mm)",
+                                       "I_d force (mm)", "I_d surface (mm)", "I_d/I_c", "dE (nJ)",
+                                       "D (mm)", "F_max (mN)")]
     t = Table(title=f"cycles ({out})")
-    for h in HEADER:
-        t.add_column(h, justify="right")
+    for q in keep:
+        t.add_column(HEADER[q].replace(" (", "\n("), justify="right")
     for row in cycle_table(run):
-        t.add_row(*row)
+        t.add_row(*[row[q] for q in keep])
     con.print(t)
     comp = run["summary"]["compression"]
     con.print(f"compression: gamma_c = {comp['gamma_c']}, plateau = {comp['plateau_stress']} Pa, "

@@ -87,6 +87,14 @@ def _touch(x, seg, r, xc, shape, size, samples):
                 elif d < size + rr:
                     e = d - size
                     best = max(best, py + math.sqrt(rr * rr - e * e))
+        if shape == 1:
+            # the highest centreline point under the face may be where the segment crosses
+            # the punch's edge, between samples: evaluate those crossings exactly
+            ax, ay, bx, by = x[a, 0], x[a, 1], x[b, 0], x[b, 1]
+            for edge in (xc - size, xc + size):
+                if (ax - edge) * (bx - edge) < 0.0:
+                    t = (edge - ax) / (bx - ax)
+                    best = max(best, ay + t * (by - ay) + rr)
     return best
 
 
@@ -94,7 +102,8 @@ def first_contact_height(x: np.ndarray, seg: np.ndarray, r: np.ndarray, xc: floa
                          size: float, samples: int = 64) -> float:
     """Height (m) of an indenter's lowest point when it first touches the rods coming down
     vertically at ``xc``: ``shape`` 'round' (``size`` = diameter) or 'flat' (``size`` = width).
-    Each segment is sampled at ``samples`` + 1 points (error ~ (h / samples)^2 / R).
+    Each segment is sampled at ``samples`` + 1 points, plus its exact crossings of a flat
+    punch's edges (the remaining error is second order, ~ (h / samples)^2 / R).
     Returns -inf when the indenter misses every rod."""
     y = float(_touch(np.ascontiguousarray(x, float), np.ascontiguousarray(seg, np.int64),
                         np.ascontiguousarray(r, float), float(xc), 0 if shape == "round" else 1,

@@ -129,7 +129,7 @@ def build_model(net: Network) -> Model:
 
 
 def stable_dt(model: Model, mass: np.ndarray, kn_factor: float, zeta: float,
-              safety: float = 0.5, contacts_per_node: int = 2) -> float:
+              safety: float = 0.5, contacts_per_node: int = 2, viscous: bool = True) -> float:
     """Stable explicit time step in s.
 
     The highest angular frequency is bounded with Gershgorin's theorem, omega_max^2 <=
@@ -137,7 +137,8 @@ def stable_dt(model: Model, mass: np.ndarray, kn_factor: float, zeta: float,
     times the node's angle gradients) and ``contacts_per_node`` contacts of stiffness
     2 kn each; viscous terms (Kelvin-Voigt tau, contact damping ratio zeta) shorten the
     critical step 2/omega to 2/omega (sqrt(1 + z^2) - z). ``safety`` (default 0.5) multiplies
-    the result.
+    the result. ``viscous=False`` leaves Kelvin-Voigt out (the step of a relaxation, which
+    runs without it).
     """
     N = mass.shape[0]
     row = np.zeros(N)
@@ -152,6 +153,7 @@ def stable_dt(model: Model, mass: np.ndarray, kn_factor: float, zeta: float,
     kn = 2.0 * kn_factor * model.node_E
     row += contacts_per_node * 2 * kn
     omega = math.sqrt(float(np.max(row / mass)))
-    tau = max(float(np.max(model.seg_c / model.seg_k)) if len(model.seg_k) else 0.0, 0.0)
+    tau = max(float(np.max(model.seg_c / model.seg_k)) if len(model.seg_k) and viscous else 0.0,
+              0.0)
     z = max(0.5 * tau * omega, zeta)
     return safety * 2.0 / omega * (math.sqrt(1 + z * z) - z)

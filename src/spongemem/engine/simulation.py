@@ -95,6 +95,9 @@ class Simulation:
         self.dt = float(dt) if dt is not None else stable_dt(md, self.m, c.stiffness * b, c.damping,
                                                               safety)
         require(self.dt > 0, "dt", f"must be > 0 s, got {self.dt}")
+        # FIRE relaxes without Kelvin-Voigt viscosity, so its step is the elastic one
+        self.dt_static = min(stable_dt(md, self.m, c.stiffness * b, c.damping, safety,
+                                       viscous=False), 10 * self.dt) if dt is None else self.dt
         self.threads = int(threads or numba.get_num_threads())
         require(1 <= self.threads <= numba.config.NUMBA_NUM_THREADS, "threads",
                 f"must be in [1, {numba.config.NUMBA_NUM_THREADS}], got {self.threads}")
@@ -117,6 +120,7 @@ class Simulation:
         self.hist_inn = np.zeros((N, K))
         self.hst_inn = np.zeros((N, K), np.int8)
         self._packed = {}
+        self._static = False
         self.acc = np.zeros(3)    # friction dissipation, viscous dissipation, work of bodies (J)
         self.fbuf = np.zeros((self.threads, N, 2))
         self.stats_raw = np.zeros((self.threads, BODY0 + 2 * (P + K)))
@@ -163,10 +167,14 @@ class Simulation:
 
     def _args(self, pl, mu_pl, ind, mu_in):
         md, nl = self.model, self.neighbors
+        # a relaxation seeks the static equilibrium, which Kelvin-Voigt viscosity does not
+        # change: it runs without it (with tau >> dt it would make FIRE crawl)
+        seg_c, h_c = (np.zeros_like(md.seg_c), np.zeros_like(md.h_c)) if self._static \
+            else (md.seg_c, md.h_c)
         return (self.fbuf, self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
-                self.damping, md.seg, md.seg_l0, md.seg_k, md.seg_c, md.seg_r, md.seg_E, md.seg_m,
+                self.damping, md.seg, md.seg_l0, md.seg_k, seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
-                md.hinge, md.h_th0, md.h_k, md.h_c, nl.ptr, nl.j, nl.dc,
+                md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.dc,
                 nl.xi, nl.st, self.cp, pl, mu_pl, self.hist_pl, self.hst_pl, ind, mu_in,
                 self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
 
@@ -231,13 +239,18 @@ class Simulation:
         require(tol > 0, "ftol", f"must be > 0 N, got {tol}")
         # a relaxation starts from rest; bodies that jumped are seen through their displacement
         self.v[:] = 0.0
-        fs = np.array([self.dt, 0.25, 0.0, 2.0 * self.dt, 0.02 * self.dt])
+        h = self.dt_static
+        fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
         its = 0
         ev0 = self.force_evaluations
-        self._evaluate(0.0)
-        for done in self._loop(self._fire, int(max_iter), fs, tol):
-            its += done
-        self.v[:] = 0.0
+        self._static = True
+        try:
+            self._evaluate(0.0)
+            for done in self._loop(self._fire, int(max_iter), fs, tol):
+                its += done
+        finally:
+            self._static = False
+            self.v[:] = 0.0
         res = float(ig.residual(self.f, self.free))
         return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
 

@@ -105,6 +105,7 @@ class SolverConfig(_Strict):
     inertial_number: float = Field(0.02, gt=0, le=0.3)
     damping: float | None = Field(None, ge=0, allow_inf_nan=False)
     rtol: float = Field(1e-4, gt=0, le=0.1)
+    settle: bool = Field(True, description="rate mode: relax to equilibrium after every move")
     plate_increment: Pos | None = None
     depth_increment: Pos | None = None
     gravity: float = Field(9.81, ge=0, le=1e4)

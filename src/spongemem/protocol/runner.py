@@ -6,7 +6,8 @@ Bodies move in one of two ways (``solver.mode``):
   number I_n (``solver.inertial_number``): plates at a strain rate I_n / T_b, indenters at
   I_n l / T_b, with T_b = l^2 sqrt(rho A / EI) the bending period of a rod. Mass-proportional
   numerical damping (default 1 / T_b) removes the ringing of snap-throughs. Every move ends
-  with a FIRE relaxation, so turning points and the states after each step are equilibria.
+  with a FIRE relaxation (``solver.settle``, default on), so turning points and the states
+  after each step are equilibria; turn it off to follow viscous relaxation in a ``hold``.
 - ``quasistatic``: jumps of at most ``plate_increment`` (default r/2 per plate) or
   ``depth_increment`` (default l/4), each followed by a FIRE relaxation.
 
@@ -176,7 +177,8 @@ class Runner:
         self.sim.relax(self.cfg.solver.rtol)
 
     def _park_height(self):
-        return self.net.height * 1.5 + 4 * self.l
+        # above any surface the sample can reach: it bulges up by at most ~ gamma L0 / 2
+        return self.net.height + 0.5 * self.net.width + 4 * self.l
 
     # ------------------------------------------------------------------ read-out
     def profile(self):
@@ -246,7 +248,7 @@ class Runner:
                     b.position = g.copy()
             if k < n:
                 self._record(op.step, cycle, phase)
-        if sol.mode == "rate":
+        if sol.mode == "rate" and sol.settle:
             s.relax(sol.rtol)
         self._record(op.step, cycle, phase)
 
@@ -266,11 +268,18 @@ class Runner:
             lx, rx = 0.0, L0 - gamma * L0
         return [(left, np.array([lx, 0.0])), (right, np.array([rx, 0.0]))]
 
+    def _park(self):
+        """Lift every indenter well clear of the sample (they must not act as a lid while the
+        plates move) and forget the depth zeros."""
+        for ind in self.sim.indenters:
+            ind.position = np.array([ind.position[0], max(ind.position[1], self._park_height())])
+        self.zero, self.reference = {}, None
+
     def _compress(self, op, gamma, phase):
+        self._park()
         g0 = self.sim.gamma
         first = self.writer.records
         self._move(self._set_gamma_targets(gamma, op.mode), op, -1, phase, 0.005 * self.net.width)
-        self.zero, self.reference = {}, None
         if phase == "compress":
             ser = self.writer.h5.f["series"]
             self.loading_curves.append((ser["gamma"][first - 1 if first else 0:],
@@ -287,9 +296,14 @@ class Runner:
                 self.sites = []
             self.erase_ref.setdefault(key, new)
 
+    def _settle(self):
+        """Relax tightly (rtol / 10) before a surface is measured: at rtol the slow collective
+        modes (gravity, the bulge) leave the surface ~1e-2 l short of equilibrium."""
+        self.sim.relax(0.1 * self.cfg.solver.rtol)
+
     def _ensure_zero(self, names):
         if self.reference is None:
-            self.sim.relax(self.cfg.solver.rtol)
+            self._settle()
             self.reference = self.profile()
         md = self.sim.model
         for n in names:
@@ -322,6 +336,7 @@ class Runner:
                                                  self.zero[n] + self._clearance(self._indenter(n))]))
                    for n in cyc.names]
         self._move(targets, op, cyc.index, "unload", self.l / self.cfg.output.samples_per_rod)
+        self._settle()
         self._snapshot(f"cycle{cyc.index}_after")
         after = self.profile()
         ser = self.writer.h5.f["series"]

@@ -1,0 +1,87 @@
+"""The protocol runner on small networks: the depth zero is the first contact, several
+indenters write dents in parallel, a hold runs damped dynamics to the static force, and
+snapshots open as VTU with the contact state of every segment."""
+import math
+
+import meshio
+import numpy as np
+import pytest
+
+from spongemem.protocol import Runner, parse_config
+from spongemem.results.rundir import load_run
+
+L = 5e-4
+
+
+def _cfg(steps, **kw):
+    base = {"network": {"nx": 5, "ny": 3, "seed": 2}, "output": {"samples_per_rod": 2,
+                                                               "snapshots": False},
+            "indenters": [{"name": "a", "shape": "flat", "width": 2 * L}],
+            "solver": {"inertial_number": 0.1}, "steps": steps}
+    for k, v in kw.items():
+        base[k] = {**base.get(k, {}), **v} if isinstance(v, dict) else v
+    return parse_config(base)
+
+
+def test_zero_is_the_first_contact(tmp_path):
+    r = Runner(_cfg([{"type": "compress", "gamma": 0.2}]), tmp_path)
+    r.run()
+    r._ensure_zero(("a",))
+    ind = r._indenter("a")
+    y0 = r.zero["a"]
+    ind.position = np.array([ind.position[0], y0 + 1e-2 * L])
+    r.sim.relax(1e-5)
+    assert ind.F_ind == 0.0
+    ind.position = np.array([ind.position[0], y0 - 1e-2 * L])
+    r.sim.relax(1e-5)
+    assert ind.F_ind > 0.0
+
+
+def test_two_indenters_write_two_dents(tmp_path):
+    W = 5 * math.sqrt(3) * L
+    cfg = _cfg([{"type": "compress", "gamma": 0.3}, {"type": "p2", "I_c": [L]}],
+               indenters=[{"name": "a", "shape": "flat", "width": 1.5 * L, "x": 0.3 * W},
+                          {"name": "b", "shape": "round", "diameter": 1.5 * L, "x": 0.7 * W}])
+    s = Runner(cfg, tmp_path).run()
+    run = load_run(tmp_path)
+    assert [c["index"] for c in s["cycles"]] == [0, 0]
+    assert list(run["cycles"]["indenter"]) == ["a", "b"]
+    assert run["cycles"]["x"][0] == pytest.approx(0.3 * W)
+    # both pressed to I_c = l against their own zero, both pushed back by the sample
+    for c in s["cycles"]:
+        assert c["I_c"] == pytest.approx(L, rel=1e-9) and c["F_max"] > 0
+
+
+def test_hold_settles_to_the_static_force(tmp_path):
+    """A fast, unsettled indentation followed by a hold of 30 bending periods of damped
+    dynamics: F_ind converges to the FIRE equilibrium of the same held state, and time runs."""
+    cfg = _cfg([{"type": "compress", "gamma": 0.2}, {"type": "indent", "depth": 0.5 * L},
+                {"type": "hold", "time": 30 * 2.3e-4}],
+               solver={"settle": False, "inertial_number": 0.3})
+    r = Runner(cfg, tmp_path)
+    r.run()
+    run = load_run(tmp_path)
+    ser = run["series"]
+    hold = ser["phase"] == run["attrs"]["phases"].index("hold")
+    assert hold.sum() >= 40
+    t = ser["time"][hold]
+    assert t[-1] - t[0] == pytest.approx(30 * 2.3e-4, rel=0.05)
+    F = ser["indenter_force"][hold, 0, 1]
+    r.sim.relax(1e-6)
+    F_static = r.sim.indenters[0].F_ind
+    assert F_static > 0
+    assert abs(F[-1] - F_static) < 0.02 * F_static
+    assert abs(F[0] - F_static) > abs(F[-1] - F_static)
+
+
+def test_snapshots_carry_contact_state_and_tension(tmp_path):
+    cfg = _cfg([{"type": "compress", "gamma": 0.5}, {"type": "p2", "I_c": [L]}],
+               output={"snapshots": True, "samples_per_rod": 2})
+    Runner(cfg, tmp_path).run()
+    files = sorted((tmp_path / "snapshots").glob("*.vtu"))
+    assert [f.name for f in files] == ["0000_cycle0_max.vtu", "0001_cycle0_after.vtu"]
+    m = meshio.read(files[0])
+    st = m.cell_data["contact_state"][0]
+    assert set(np.unique(st)) <= {0, 1, 2} and (st > 0).any()
+    assert np.isfinite(m.cell_data["tension"][0]).all()
+    assert (tmp_path / "snapshots" / "snapshots.pvd").read_text().count("<DataSet") == 2
