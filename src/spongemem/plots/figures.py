@@ -5,6 +5,7 @@ Figure; :func:`plot_run` writes all of them as PNG and PDF into ``plots/``.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -37,7 +38,9 @@ def _groups(run):
     cyc = run["cycles"]
     out = {}
     for c in range(len(cyc["index"])):
-        key = (round(float(cyc["gamma"][c]), 3), float(cyc["mu"][c]))
+        mu = float(cyc["mu"][c])
+        # measured runs have no known mu (NaN); one shared NaN object keeps them in one group
+        key = (round(float(cyc["gamma"][c]), 3), mu if math.isfinite(mu) else math.nan)
         out.setdefault(key, []).append(c)
     return out
 

@@ -80,6 +80,23 @@ class SeriesFile:
         self.n[group] = k + 1
         self.f.flush()
 
+    def extend(self, group: str, columns: dict) -> None:
+        """Append many rows at once (``columns``: {name: array with the rows along axis 0},
+        every column of ``group``) and flush once; far faster than row-wise :meth:`append`
+        for long measured records."""
+        grp = self.f[group]
+        lengths = {len(columns[name]) for name in self.groups[group]}
+        if len(lengths) != 1:
+            raise ValueError(f"{group}: columns of unequal length {sorted(lengths)}")
+        m = lengths.pop()
+        k = self.n[group]
+        for name in self.groups[group]:
+            d = grp[name]
+            d.resize(k + m, axis=0)
+            d[k:k + m] = columns[name]
+        self.n[group] = k + m
+        self.f.flush()
+
     def close(self, final_attrs: dict | None = None) -> None:
         """Close; ``final_attrs`` are written after leaving SWMR mode (attributes cannot be
         written while readers may be attached)."""

@@ -146,6 +146,10 @@ class RunWriter:
     def record(self, row: dict) -> None:
         self.h5.append("series", row)
 
+    def record_many(self, columns: dict) -> None:
+        """Append a block of series rows: {column: array with one row per record}."""
+        self.h5.extend("series", columns)
+
     def cycle(self, row: dict) -> None:
         self.h5.append("cycles", {k: (np.nan if v is None else v) for k, v in row.items()})
         self.cycles.append({k: _clean(row[k]) for k in CYCLE_KEYS})
