@@ -1,4 +1,4 @@
-"""Command line: ``spongemem demo | run | plot | init``.
+"""Command line: ``spongemem demo | run | analyse | plot | init``.
 
 Exit codes (CONVENTIONS): 0 success, 2 bad input (one line naming the field, no traceback),
 1 internal or physical failure, 130 interrupted (everything finished is kept on disk).
@@ -121,6 +121,45 @@ def plot(run_dir: Path = typer.Argument(..., help="A run directory.")):
         _plot(run_dir)
     except (OSError, KeyError, ValueError) as exc:
         _fail(f"run_dir: cannot read {run_dir} ({exc})", 2)
+
+
+@app.command()
+def analyse(data: Path = typer.Argument(..., help="Rig record: plain CSV or a PyMeasure results file."),
+            calibration: Path = typer.Option(..., "--calibration",
+                                             help="Calibration/mapping TOML (sensor offsets in V, gains in N/V)."),
+            out: Path = typer.Option(..., "--out", help="Run directory to write (must not exist)."),
+            fmt: str = typer.Option("auto", "--format", help="csv, pymeasure or auto."),
+            column: list[str] = typer.Option([], "--column",
+                                             help="ROLE=NAME column mapping, repeatable; roles: time, "
+                                                  "plate, indenter, plate_voltage, indenter_voltage."),
+            L0: float = typer.Option(None, "--L0", help="Uncompressed sample width in m."),
+            indenter_axis: str = typer.Option(None, "--indenter-axis",
+                                              help="up or down: the direction in which the indenter-stage position increases."),
+            smooth: int = typer.Option(None, "--smooth",
+                                       help="Savitzky-Golay window for the forces (odd, samples; default none)."),
+            force: bool = typer.Option(False, "--force", help="Replace an existing run directory OUT.")):
+    """Analyse a measured rig record DATA into the run directory OUT (same files as a simulated
+    run). Everything is validated before OUT is created."""
+    from spongemem.data import analyse_file
+    from spongemem.data.output import check_out, write_run
+
+    over: dict = {}
+    for item in column:
+        role, eq, name = item.partition("=")
+        if not eq or not name.strip():
+            _fail(f"--column: expected ROLE=NAME, got '{item}'", 2)
+        over.setdefault("columns", {})[role.strip()] = name.strip()
+    for table, key, value in (("geometry", "L0", L0), ("geometry", "indenter_axis", indenter_axis),
+                              ("processing", "smooth", smooth)):
+        if value is not None:
+            over.setdefault(table, {})[key] = value
+    try:
+        check_out(out, force)
+        rec, cfg, an = analyse_file(data, calibration, fmt, over)
+        write_run(an, rec, cfg, out, replace=force)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    _plot(out)
 
 
 @app.command()
