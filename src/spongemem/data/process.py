@@ -112,7 +112,7 @@ def _sample_width(rec: RigRecord, cfg: RigConfig) -> float:
                      f"the calibration file, pass --L0, or record a '{g.L0_parameter}' parameter")
 
 
-def _smooth(x, cfg: RigConfig, what: str):
+def _smooth(x, cfg: RigConfig):
     w = cfg.processing.smooth
     if not w:
         return x
@@ -134,8 +134,8 @@ def analyse_record(rec: RigRecord, cfg: RigConfig) -> Analysis:
     pr, geo = cfg.processing, cfg.geometry
     L0 = _sample_width(rec, cfg)
     area = geo.plate_area or L0 * L0
-    F_ind = _smooth(cfg.sensors.indenter.force(rec.indenter_voltage), cfg, "indenter")
-    F_pl = _smooth(cfg.sensors.plate.force(rec.plate_voltage), cfg, "plate")
+    F_ind = _smooth(cfg.sensors.indenter.force(rec.indenter_voltage), cfg)
+    F_pl = _smooth(cfg.sensors.plate.force(rec.plate_voltage), cfg)
     s = 1.0 if geo.plate_closing == "increasing" else -1.0
     p_L0 = rec.plate[0] if geo.plate_at_L0 is None else geo.plate_at_L0
     gamma = s * (rec.plate - p_L0) / L0
