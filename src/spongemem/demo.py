@@ -9,7 +9,7 @@ from __future__ import annotations
 from spongemem.protocol.config import RunConfig, parse_config
 
 L = 5e-4      # rod length, m
-R = 5e-5      # rod radius, m
+R = 1e-4      # rod radius, m (r/l = 0.2: struts thick enough to touch once buckled)
 ELASTIC, PLASTIC = 0.1, 0.6
 
 
@@ -23,8 +23,8 @@ def demo_dict(quick: bool = False) -> dict:
         "network": {"kind": "honeycomb", "nx": nx, "ny": ny, "l": L, "r": R, "segments": 4,
                     "perturbation": 0.05, "seed": 1},
         "contact": {"mu": 0.5},
-        "indenters": [{"name": "indenter", "shape": "round", "diameter": 2 * L}],
-        "solver": {"mode": "rate", "inertial_number": 0.05},
+        "indenters": [{"name": "indenter", "shape": "flat", "width": 4 * L}],
+        "solver": {"mode": "rate", "inertial_number": 0.02},
         "output": {"samples_per_rod": 4, "snapshots": True},
         "steps": [
             {"type": "compress", "gamma": ELASTIC}, p2, {"type": "release"},
