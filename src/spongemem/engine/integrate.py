@@ -9,17 +9,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from spongemem.engine.kernels import compute_forces, D_FRIC, D_VISC, GUARD_I, BODY0
+from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, compute_forces,
+                                      element_forces, node_force)
 
 DONE, REBUILD, GUARD, MAXITER = 0, 1, 2, 3
 
 
 @njit(cache=True)
-def _after_eval(x, xp, x_build, half_skin, stats, pl, ind, acc):
-    """Book-keeping after a force evaluation: dissipation, work of the bodies on the sample,
-    guard and skin checks. Returns a code."""
+def _book(stats, pl, ind, acc):
+    """Book-keeping after a force evaluation: dissipation and work of the bodies on the sample
+    (J) into ``acc``; clears the body displacements. Returns GUARD if the guard fired."""
     C = stats.shape[0]
     P = pl.shape[0]
     code = DONE
@@ -39,17 +40,81 @@ def _after_eval(x, xp, x_build, half_skin, stats, pl, ind, acc):
     for k in range(ind.shape[0]):
         ind[k, 5] = 0.0
         ind[k, 6] = 0.0
-    N = x.shape[0]
+    return code
+
+
+@njit(cache=True)
+def _guarded(stats):
+    for c in range(stats.shape[0]):
+        if stats[c, GUARD_I] >= 0.0:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _sync(x, xp, x_build):
+    """xp = x; returns the largest squared displacement since the list build (m^2)."""
     dmax2 = 0.0
-    for n in range(N):
+    for n in range(x.shape[0]):
         xp[n, 0] = x[n, 0]
         xp[n, 1] = x[n, 1]
         d2 = (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2
         if d2 > dmax2:
             dmax2 = d2
-    if code == DONE and dmax2 > half_skin * half_skin:
-        code = REBUILD
-    return code
+    return dmax2
+
+
+@njit(cache=True, inline="always")
+def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
+           x_build, st):
+    """One node of the fused Verlet node pass (see :func:`_verlet_nodes`)."""
+    if mode != 0:
+        fx, fy = node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v)
+        f[n, 0] = fx
+        f[n, 1] = fy
+        st[E_GRAV] += -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
+        st[D_VISC] += eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
+        for d in range(2):
+            if free[n, d]:
+                v[n, d] += 0.5 * dt * f[n, d] / m[n]
+    if mode == 1:
+        xp[n, 0] = x[n, 0]
+        xp[n, 1] = x[n, 1]
+        return 0.0
+    for d in range(2):
+        if free[n, d]:
+            v[n, d] += 0.5 * dt * f[n, d] / m[n]
+        else:
+            v[n, d] = vpres[n, d]
+        xp[n, d] = x[n, d]
+        x[n, d] += dt * v[n, d]
+    return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2
+
+
+@njit(parallel=True, cache=True)
+def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
+                  x_build, d2c):
+    """Node pass of velocity Verlet. mode 0: first half kick and drift; 1: complete the forces
+    and second half kick; 2: both, fused (second half kick of this step, first half kick and
+    drift of the next). Returns the largest squared displacement since the list build (m^2)."""
+    C = stats.shape[0]
+    N = x.shape[0]
+    gx, gy = gvec[0], gvec[1]
+    if C == 1:
+        d2 = 0.0
+        st = stats[0]
+        for n in range(N):
+            d2 = max(d2, _vnode(n, mode, 1, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav,
+                                gx, gy, fext, eta, x_build, st))
+        return d2
+    for c in prange(C):
+        d2 = 0.0
+        st = stats[c]
+        for n in range((N * c) // C, (N * (c + 1)) // C):
+            d2 = max(d2, _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav,
+                                gx, gy, fext, eta, x_build, st))
+        d2c[c] = d2
+    return d2c.max()
 
 
 @njit(cache=True)
@@ -70,32 +135,35 @@ def _move_bodies(pl, ind, dt):
 def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
                  fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                  seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
-                 owner,
-                 hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
+                 owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
                  pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
-    """Velocity Verlet for up to ``nmax`` steps of ``dt`` (s); fixed DOFs follow ``vpres``."""
-    N = x.shape[0]
+    """Velocity Verlet for up to ``nmax`` steps of ``dt`` (s); fixed DOFs follow ``vpres``.
+
+    Two passes per step: elements and contacts, then one fused node pass (force totals, second
+    half kick, first half kick and drift of the next step). ``f`` must hold the forces at the
+    current state on entry, and holds them at the final state on return."""
+    if nmax == 0:
+        return 0, DONE
+    d2c = np.zeros(stats.shape[0])
+    hs2 = half_skin * half_skin
+    d2 = _verlet_nodes(0, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
+                       x_build, d2c)
     for step in range(nmax):
-        for n in range(N):
-            for d in range(2):
-                if free[n, d]:
-                    v[n, d] += 0.5 * dt * f[n, d] / m[n]
-                else:
-                    v[n, d] = vpres[n, d]
-                x[n, d] += dt * v[n, d]
         _move_bodies(pl, ind, dt)
-        compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
-                       seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
-                 owner,
-                       hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st,
-                       cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,
-                       hst_inn)
-        for n in range(N):
-            for d in range(2):
-                if free[n, d]:
-                    v[n, d] += 0.5 * dt * f[n, d] / m[n]
-        code = _after_eval(x, xp, x_build, half_skin, stats, pl, ind, acc)
-        if code != DONE:
+        element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k,
+                       seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0,
+                       h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+                       hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+        code = DONE
+        if _guarded(stats):
+            code = GUARD
+        elif d2 > hs2:
+            code = REBUILD
+        last = code != DONE or step == nmax - 1
+        d2 = _verlet_nodes(1 if last else 2, dt, x, xp, v, f, fbuf, stats, free, vpres, m,
+                           m_grav, gvec, fext, eta, x_build, d2c)
+        _book(stats, pl, ind, acc)
+        if last:
             return step + 1, code
     return nmax, DONE
 
@@ -119,7 +187,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner,
-               hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
+               hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
                pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """FIRE 2.0 (Guenole et al., Comput. Mater. Sci. 175, 109584, 2020) until the largest free
     nodal force is below ``ftol`` (N). ``fs`` = [dt, alpha, n_positive, dt_max, dt_min] is the
@@ -167,10 +235,12 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
         compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                        seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner,
-                       hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_dc, hist_xi, hist_st,
+                       hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st,
                        cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,
                        hst_inn)
-        code = _after_eval(x, xp, x_build, half_skin, stats, pl, ind, acc)
+        code = _book(stats, pl, ind, acc)
+        if code == DONE and _sync(x, xp, x_build) > half_skin * half_skin:
+            code = REBUILD
         if code != DONE:
             fs[0], fs[1], fs[2] = dt, alpha, npos
             return it + 1, code

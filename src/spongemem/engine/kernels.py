@@ -1,9 +1,12 @@
 """Force kernels: stretching, bending (inside rods and across welded junctions), Kelvin-Voigt
-viscosity, rod-rod capsule contact and contact with rigid bodies, all in one parallel pass.
+viscosity, rod-rod capsule contact and contact with rigid bodies, in one parallel pass.
 
-Work is split into ``C`` contiguous chunks (one per thread); each chunk adds into its own force
-buffer ``fbuf[c]`` so that no two threads write the same node, then the buffers are summed.
-Every kernel works on plain arrays in SI units.
+Work is split into ``C`` contiguous chunks (one per thread). Chunk 0 adds into the force array
+itself, chunk c > 0 into its own buffer ``fbuf[c]``, so that no two threads write the same
+node; a node pass then adds the buffers, gravity, applied forces and numerical damping. The
+integrators fuse that node pass with their position and velocity updates
+(:func:`element_forces` + their own node loop); :func:`compute_forces` is the plain two-pass
+evaluation. Every kernel works on plain arrays in SI units.
 """
 from __future__ import annotations
 
@@ -12,62 +15,39 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from spongemem.engine.geometry import point_rect, point_seg_param
+from spongemem.engine.contact import (BODY0, CP_GUARD, CP_KN, CP_KT, CP_MUK, CP_MUS,  # noqa: F401
+                                      CP_ZETA, D_FRIC, D_VISC, E_BEND, E_CN, E_CT, E_GRAV,
+                                      E_STRETCH, GUARD_I, GUARD_J, MAX_OVL, MIN_DRATIO, N_CONT,
+                                      N_SLIDE, N_STICK, _indenters, _planes, contact_law,
+                                      node_rod_contacts)
 
-# layout of the per-chunk statistics row
-E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK, N_SLIDE, \
-    GUARD_I, GUARD_J, MIN_DRATIO, BODY0 = range(15)
-
-# contact parameter vector
-CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD = range(6)
-
-
-@njit(cache=True, inline="always")
-def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
-    """Penalty normal force with damping and a Cundall-Strack tangential spring capped at mu Fn.
-
-    ``vn``, ``vt`` are the relative normal / tangential velocities (m/s), ``dut`` the relative
-    tangential displacement since the last evaluation (m).
-    Returns (Fn, Ft, xi, state, e_normal, e_tangential, d_friction, d_viscous). ``state`` is 1
-    when sticking and 2 when sliding; below the cap the tangential force is exactly -kt xi once
-    the contact is at rest (true stick, no creep).
-    """
-    fn = kn * delta - gn * vn
-    if fn < 0.0:
-        fn = 0.0
-    # energy taken out by the normal dashpot: the part of fn that is not the spring's
-    dvisc = (kn * delta - fn) * vn * dt
-    xi = xi + dut
-    cap = (muk if st == 2 else mus) * fn
-    fel = kt * xi
-    dfric = 0.0
-    if abs(fel) > cap:
-        xnew = cap / kt if xi > 0.0 else -cap / kt
-        dfric = cap * abs(xi - xnew)
-        xi = xnew
-        ft = -kt * xi
-        st = 2
-    else:
-        ft = -fel - gt * vt
-        if ft > cap:
-            ft = cap
-        elif ft < -cap:
-            ft = -cap
-        dvisc -= (ft + fel) * vt * dt
-        st = 1
-    return fn, ft, xi, st, 0.5 * kn * delta * delta, 0.5 * kt * xi * xi, dfric, dvisc
+# Cephes atan coefficients (S. L. Moshier), relative error about 1e-16 for |t| <= 0.66
+_P0, _P1, _P2, _P3, _P4 = (-8.750608600031904122785e-1, -1.615753718733365076637e1,
+                           -7.500855792314704667340e1, -1.228866684490136173410e2,
+                           -6.485021904942025371773e1)
+_Q0, _Q1, _Q2, _Q3, _Q4 = (2.485846490142306297962e1, 1.650270098316988542046e2,
+                           4.328810604912902668951e2, 4.853903996359136964868e2,
+                           1.945506571482613964425e2)
 
 
 @njit(cache=True, inline="always")
-def _add_at(fb, a, b, s, fx, fy):
-    fb[a, 0] += (1.0 - s) * fx
-    fb[a, 1] += (1.0 - s) * fy
-    fb[b, 0] += s * fx
-    fb[b, 1] += s * fy
+def atan2_fast(y, x):
+    """atan2(y, x) in rad: an inlined rational approximation (Cephes) for |y| <= 0.66 x, the
+    usual case of a hinge near its rest angle, and ``math.atan2`` otherwise. Agrees with
+    ``math.atan2`` to a few units in the last place."""
+    if x > 0.0 and abs(y) <= 0.66 * x:
+        t = y / x
+        z = t * t
+        p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
+        q = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
+        return t + t * (z * p / q)
+    return math.atan2(y, x)
 
 
 @njit(cache=True)
 def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
+    es = 0.0
+    dv = 0.0
     for q in range(lo, hi):
         a, b = seg[q, 0], seg[q, 1]
         dx, dy = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
@@ -80,13 +60,17 @@ def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
         fb[a, 1] += T * uy
         fb[b, 0] -= T * ux
         fb[b, 1] -= T * uy
-        st[E_STRETCH] += 0.5 * k[q] * ext * ext
-        st[D_VISC] += c[q] * rate * rate * dt
+        es += 0.5 * k[q] * ext * ext
+        dv += c[q] * rate * rate
+    st[E_STRETCH] += es
+    st[D_VISC] += dv * dt
 
 
 @njit(cache=True)
 def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
     # th0 holds (cos, sin) of each rest turning angle
+    eb = 0.0
+    dv = 0.0
     for q in range(lo, hi):
         a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
         e1x, e1y = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
@@ -95,12 +79,12 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
         # if the hinge is bent by pi away from rest, never at a turning angle of +-pi
         cs, sn = th0[q, 0], th0[q, 1]
         rx, ry = cs * e1x - sn * e1y, sn * e1x + cs * e1y
-        dth = math.atan2(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
-        n1 = e1x * e1x + e1y * e1y
-        n2 = e2x * e2x + e2y * e2y
+        dth = atan2_fast(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
+        i1 = 1.0 / (e1x * e1x + e1y * e1y)
+        i2 = 1.0 / (e2x * e2x + e2y * e2y)
         # d(theta)/dx for the three nodes (perp(e) = (-e_y, e_x))
-        gax, gay = -e1y / n1, e1x / n1
-        gcx, gcy = -e2y / n2, e2x / n2
+        gax, gay = -e1y * i1, e1x * i1
+        gcx, gcy = -e2y * i2, e2x * i2
         gbx, gby = -gax - gcx, -gay - gcy
         rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
             + gcx * v[c, 0] + gcy * v[c, 1]
@@ -111,278 +95,96 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
         fb[b, 1] -= M * gby
         fb[c, 0] -= M * gcx
         fb[c, 1] -= M * gcy
-        st[E_BEND] += 0.5 * kb[q] * dth * dth
-        st[D_VISC] += cb[q] * rate * rate * dt
+        eb += 0.5 * kb[q] * dth * dth
+        dv += cb[q] * rate * rate
+    st[E_BEND] += eb
+    st[D_VISC] += dv * dt
 
 
 @njit(cache=True)
-def _node_seg(x, xp, v, n, c, d, t, slot, e, i_n, j_s, kfac, ktr, zeta, seg_E, seg_m, mus,
-              muk, dc, gfrac, hist_xi, hist_st, fb, st, dt, rmin):
-    """One node-segment contact (node n of segment i_n against segment c-d = j_s, closest at
-    parameter t)."""
-    qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
-    nx, ny = x[n, 0] - qx, x[n, 1] - qy
-    dist = math.sqrt(nx * nx + ny * ny)
-    if dist >= dc:
-        if hist_st[e, slot] != 0:
-            hist_xi[e, slot] = 0.0
-            hist_st[e, slot] = 0
-        return
-    if dist < gfrac * dc and st[GUARD_I] < 0.0:
-        st[GUARD_I] = i_n
-        st[GUARD_J] = j_s
-    ratio = dist / dc
-    if ratio < st[MIN_DRATIO]:
-        st[MIN_DRATIO] = ratio
-    nx /= dist
-    ny /= dist
-    tx, ty = -ny, nx
-    vrx = v[n, 0] - (1 - t) * v[c, 0] - t * v[d, 0]
-    vry = v[n, 1] - (1 - t) * v[c, 1] - t * v[d, 1]
-    dux = x[n, 0] - xp[n, 0] - (1 - t) * (x[c, 0] - xp[c, 0]) - t * (x[d, 0] - xp[d, 0])
-    duy = x[n, 1] - xp[n, 1] - (1 - t) * (x[c, 1] - xp[c, 1]) - t * (x[d, 1] - xp[d, 1])
-    delta = dc - dist
-    Eeff = 2.0 * seg_E[i_n] * seg_E[j_s] / (seg_E[i_n] + seg_E[j_s])
-    kn = kfac * Eeff
-    kt = ktr * kn
-    meff = seg_m[i_n] * seg_m[j_s] / (seg_m[i_n] + seg_m[j_s])
-    gn = 2.0 * zeta * math.sqrt(kn * meff)
-    gt = 2.0 * zeta * math.sqrt(kt * meff)
-    fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
-        delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
-        mus, muk, hist_xi[e, slot], hist_st[e, slot], dt)
-    hist_xi[e, slot] = xi
-    hist_st[e, slot] = s2
-    fx = fn * nx + ft * tx
-    fy = fn * ny + ft * ty
-    fb[n, 0] += fx
-    fb[n, 1] += fy
-    _add_at(fb, c, d, t, -fx, -fy)
-    st[E_CN] += en
-    st[E_CT] += et
-    st[D_FRIC] += dfr
-    st[D_VISC] += dvi
-    st[N_CONT] += 1.0
-    if s2 == 2:
-        st[N_SLIDE] += 1.0
-    else:
-        st[N_STICK] += 1.0
-    ovl = delta / rmin
-    if ovl > st[MAX_OVL]:
-        st[MAX_OVL] = ovl
-
-
-@njit(cache=True)
-def _other_at(i, slot, seg_next):
-    """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
-    if slot == 1:
-        return seg_next[i]
-    if i > 0 and seg_next[i - 1] == i:
-        return i - 1
-    return -1
-
-
-@njit(cache=True)
-def _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_dc,
-           hist_xi, hist_st, cp, fb, lo, hi, st, dt):
-    """Rod-rod contacts of the nodes owned by segments lo..hi.
-
-    In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
-    is node-against-rod: each node n meets each nearby piece of another rod (a run of
-    consecutive segments in the full, sorted Verlet row of n's owner segment) once, at the
-    closest point of that piece. The tangential spring moves with the closest point from
-    segment to segment along the piece. A touch whose closest point is a node m of the piece is
-    left to m when m reaches n's rod between nodes, and is a node-node touch counted once (from
-    the lower node index) otherwise."""
-    kfac, ktr, zeta, mus, muk, gfrac = cp[CP_KN], cp[CP_KT], cp[CP_ZETA], cp[CP_MUS], \
-        cp[CP_MUK], cp[CP_GUARD]
-    for i in range(lo, hi):
-        for slot in range(2):
-            n = seg[i, slot]
-            if owner[n] != i:
-                continue
-            other = _other_at(i, slot, seg_next)
-            e = nb_ptr[i]
-            e1 = nb_ptr[i + 1]
-            while e < e1:
-                r0 = seg_rod[nb_j[e]]
-                f = e + 1
-                while f < e1 and nb_j[f] == nb_j[f - 1] + 1 and seg_rod[nb_j[f]] == r0:
-                    f += 1
-                best, eb, tb, eh = 1e300, -1, 0.0, -1
-                for q in range(e, f):
-                    if hist_st[q, slot] != 0:
-                        eh = q
-                    j = nb_j[q]
-                    c, d = seg[j, 0], seg[j, 1]
-                    if n == c or n == d:
-                        continue
-                    t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-                    dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
-                    dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
-                    dd = dx * dx + dy * dy
-                    if dd < best:
-                        best, eb, tb = dd, q, t
-                count = eb >= 0 and best < nb_dc[eb] * nb_dc[eb]
-                if count and (tb <= 0.0 or tb >= 1.0):
-                    j = nb_j[eb]
-                    m = seg[j, 0] if tb <= 0.0 else seg[j, 1]
-                    dcm = nb_dc[eb]
-                    for sgm in (i, other):
-                        if sgm < 0:
-                            continue
-                        p0, p1 = seg[sgm, 0], seg[sgm, 1]
-                        tt = point_seg_param(x[m, 0], x[m, 1], x[p0, 0], x[p0, 1], x[p1, 0],
-                                             x[p1, 1])
-                        if 0.0 < tt < 1.0:
-                            ex = x[m, 0] - x[p0, 0] - tt * (x[p1, 0] - x[p0, 0])
-                            ey = x[m, 1] - x[p0, 1] - tt * (x[p1, 1] - x[p0, 1])
-                            if ex * ex + ey * ey < dcm * dcm:
-                                count = False   # m meets n's rod between nodes: m's contact
-                    if count and m < n:
-                        count = False           # node-node: counted from the lower index
-                if count:
-                    if eh >= 0 and eh != eb:    # the closest point moved to another segment
-                        hist_xi[eb, slot] = hist_xi[eh, slot]
-                        hist_st[eb, slot] = hist_st[eh, slot]
-                        hist_xi[eh, slot] = 0.0
-                        hist_st[eh, slot] = 0
-                    j = nb_j[eb]
-                    _node_seg(x, xp, v, n, seg[j, 0], seg[j, 1], tb, slot, eb, i, j, kfac, ktr,
-                              zeta, seg_E, seg_m, mus, muk, nb_dc[eb], gfrac, hist_xi, hist_st,
-                              fb, st, dt, min(seg_r[i], seg_r[j]))
-                elif eh >= 0:
-                    hist_xi[eh, slot] = 0.0
-                    hist_st[eh, slot] = 0
-                e = f
-
-
-@njit(cache=True, inline="always")
-def _body_contact(x, xp, v, n, c, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn, kt, gn,
-                  gt, mus, muk, hist, hst, hi_, hj_, fb, st, rr, dt):
-    """Contact of the rod point (1 - t) x[n] + t x[c] with a rigid body; n = c for a node.
-    (nx, ny) is the unit normal from the body to the rod, (bvx, bvy) the body velocity and
-    (bdx, bdy) its displacement since the last evaluation."""
-    nx /= dist
-    ny /= dist
-    tx, ty = -ny, nx
-    vrx = (1 - t) * v[n, 0] + t * v[c, 0] - bvx
-    vry = (1 - t) * v[n, 1] + t * v[c, 1] - bvy
-    dux = (1 - t) * (x[n, 0] - xp[n, 0]) + t * (x[c, 0] - xp[c, 0]) - bdx
-    duy = (1 - t) * (x[n, 1] - xp[n, 1]) + t * (x[c, 1] - xp[c, 1]) - bdy
-    fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
-        delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
-        mus, muk, hist[hi_, hj_], hst[hi_, hj_], dt)
-    hist[hi_, hj_] = xi
-    hst[hi_, hj_] = s2
-    fx, fy = fn * nx + ft * tx, fn * ny + ft * ty
-    _add_at(fb, n, c, t, fx, fy)
-    st[body] -= fx
-    st[body + 1] -= fy
-    st[E_CN] += en
-    st[E_CT] += et
-    st[D_FRIC] += dfr
-    st[D_VISC] += dvi
-    ovl = delta / rr
-    if ovl > st[MAX_OVL]:
-        st[MAX_OVL] = ovl
-
-
-@njit(cache=True)
-def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, st, dt):
-    """Node-plane contacts: a capsule chain touches a half-plane first at its nodes.
-
-    pl[p] = (px, py, nx, ny, dux, duy, vx, vy): a point on the plane, its unit normal into the
-    sample, its displacement since the last evaluation and its velocity."""
-    kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
-    for n in range(lo, hi):
-        for p in range(pl.shape[0]):
-            nx, ny = pl[p, 2], pl[p, 3]
-            gap = (x[n, 0] - pl[p, 0]) * nx + (x[n, 1] - pl[p, 1]) * ny
-            delta = node_r[n] - gap
-            if delta <= 0.0:
-                hist[n, p] = 0.0
-                hst[n, p] = 0
-                continue
-            kn = 2.0 * kfac * node_E[n]   # rigid wall: only the rod deforms
-            kt = ktr * kn
-            gn = 2.0 * zeta * math.sqrt(kn * m[n])
-            gt = 2.0 * zeta * math.sqrt(kt * m[n])
-            _body_contact(x, xp, v, n, n, 0.0, nx, ny, 1.0, delta, BODY0 + 2 * p, pl[p, 6],
-                          pl[p, 7], pl[p, 4], pl[p, 5], kn, kt, gn, gt, pl_mu[p, 0], pl_mu[p, 1],
-                          hist, hst, n, p, fb, st, node_r[n], dt)
-
-
-@njit(cache=True)
-def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
-               hist, hst, histn, hstn, cp, fb, slo, shi, nlo, nhi, st, body0, dt):
-    """Rod-indenter contacts. ind[k] = (type, cx, cy, size, height, dux, duy, vx, vy), with
-    (dux, duy) the body's displacement since the last evaluation. Type 0 is a cylinder of radius
-    ``size`` centred at (cx, cy), met by each segment at its closest point. Type 1 is a flat
-    punch of half-width ``size`` whose bottom face centre is (cx, cy), rising ``height``: its
-    faces meet the nodes, its two lower corners the segment interiors (both continuous)."""
-    kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
-    K = ind.shape[0]
-    for k in range(K):
-        cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
-        bdx, bdy, bvx, bvy = ind[k, 5], ind[k, 6], ind[k, 7], ind[k, 8]
-        mus, muk = ind_mu[k, 0], ind_mu[k, 1]
-        body = body0 + 2 * k
-        for i in range(slo, shi):
-            a, b = seg[i, 0], seg[i, 1]
-            for slot in range(2):
-                if ind[k, 0] == 0.0:
-                    if slot == 1:
-                        break
-                    px, py, rad = cx, cy, size + seg_r[i]
-                else:
-                    px, py, rad = cx - size if slot == 0 else cx + size, cy, seg_r[i]
-                t = point_seg_param(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
-                qx = x[a, 0] + t * (x[b, 0] - x[a, 0])
-                qy = x[a, 1] + t * (x[b, 1] - x[a, 1])
-                nx, ny = qx - px, qy - py
-                dist = math.sqrt(nx * nx + ny * ny)
-                delta = rad - dist
-                if ind[k, 0] == 0.0:   # split a contact at a shared node among its segments
-                    w = 1.0 / deg[a] if t <= 0.0 else (1.0 / deg[b] if t >= 1.0 else 1.0)
-                else:                  # corner on a segment interior; nodes meet the faces
-                    w = 0.0 if (t <= 0.0 or t >= 1.0 or qy < cy) else 1.0
-                if delta <= 0.0 or w == 0.0 or dist <= 0.0:
-                    hist[i, k, slot] = 0.0
-                    hst[i, k, slot] = 0
-                    continue
-                kn = 2.0 * w * kfac * seg_E[i]
-                kt = ktr * kn
-                gn = 2.0 * zeta * math.sqrt(kn * seg_m[i])
-                gt = 2.0 * zeta * math.sqrt(kt * seg_m[i])
-                _body_contact(x, xp, v, a, b, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy,
-                              kn, kt, gn, gt, mus, muk, hist[:, k, :], hst[:, k, :], i, slot, fb,
-                              st, seg_r[i], dt)
-        if ind[k, 0] != 1.0:
-            continue
-        for n in range(nlo, nhi):
-            qx, qy = point_rect(x[n, 0], x[n, 1], cx - size, cy, cx + size, cy + ind[k, 4])
-            nx, ny = x[n, 0] - qx, x[n, 1] - qy
-            dist = math.sqrt(nx * nx + ny * ny)
-            delta = node_r[n] - dist
-            if delta <= 0.0 or dist <= 0.0:
-                histn[n, k] = 0.0
-                hstn[n, k] = 0
-                continue
-            kn = 2.0 * kfac * node_E[n]
-            kt = ktr * kn
-            gn = 2.0 * zeta * math.sqrt(kn * m[n])
-            gt = 2.0 * zeta * math.sqrt(kt * m[n])
-            _body_contact(x, xp, v, n, n, 0.0, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn,
-                          kt, gn, gt, mus, muk, histn, hstn, n, k, fb, st, node_r[n], dt)
+def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
+           seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
+           hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+           pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
+    N = x.shape[0]
+    S = seg.shape[0]
+    H = hinge.shape[0]
+    P = pl.shape[0]
+    fb[:, :] = 0.0
+    st[:] = 0.0
+    st[GUARD_I] = -1.0
+    st[GUARD_J] = -1.0
+    st[MIN_DRATIO] = 1e300
+    slo, shi = (S * c) // C, (S * (c + 1)) // C
+    nlo, nhi = (N * c) // C, (N * (c + 1)) // C
+    _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
+    _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
+    node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_p,
+                      hist_xi, hist_st, cp, fb, nlo, nhi, st, dt)
+    _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, nlo, nhi, st, dt)
+    if ind.shape[0] > 0:
+        _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
+                   hist_in, hst_in, hist_inn, hst_inn, cp, fb, slo, shi, nlo, nhi, st,
+                   BODY0 + 2 * P, dt)
 
 
 @njit(parallel=True, cache=True)
+def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
+                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
+                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+                   pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
+    """Element and contact forces (N): chunk 0 into ``f``, chunk c > 0 into ``fbuf[c]``; the
+    caller adds the buffers and the nodal forces (:func:`node_force`). One chunk runs serially."""
+    C = stats.shape[0]
+    if C == 1:
+        _chunk(0, 1, x, xp, v, dt, f, stats[0], m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
+               seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
+               nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
+               ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+        return
+    for c in prange(C):
+        fb = f if c == 0 else fbuf[c]
+        _chunk(c, C, x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
+               seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
+               nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
+               ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+
+
+@njit(cache=True, inline="always")
+def node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v):
+    """Total force (N) on node n: chunk buffers, gravity, applied force, numerical damping."""
+    fx = f[n, 0]
+    fy = f[n, 1]
+    for c in range(1, C):
+        fx += fbuf[c, n, 0]
+        fy += fbuf[c, n, 1]
+    fx += m_grav[n] * gx + fext[n, 0] - eta * m[n] * v[n, 0]
+    fy += m_grav[n] * gy + fext[n, 1] - eta * m[n] * v[n, 1]
+    return fx, fy
+
+
+@njit(parallel=True, cache=True)
+def _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta):
+    C = stats.shape[0]
+    N = x.shape[0]
+    gx, gy = gvec[0], gvec[1]
+    for c in prange(C):
+        egrav = 0.0
+        dglob = 0.0
+        for n in range((N * c) // C, (N * (c + 1)) // C):
+            f[n, 0], f[n, 1] = node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v)
+            egrav += -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
+            dglob += eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
+        stats[c, E_GRAV] += egrav
+        stats[c, D_VISC] += dglob
+
+
+@njit(cache=True)
 def compute_forces(x, xp, v, dt, f, fbuf, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c,
-                   nb_ptr, nb_j, nb_dc, hist_xi, hist_st, cp,
+                   nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl,
                    ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Total force on every node (N) into ``f`` and per-chunk statistics into ``stats``.
@@ -393,45 +195,11 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
     ``stats`` rows hold energies (J), dissipation increments over ``dt`` (J), contact counts,
     the guard's first offending pair and body reaction forces (N); see the ``E_*`` indices.
     """
-    C = fbuf.shape[0]
-    N = x.shape[0]
-    S = seg.shape[0]
-    H = hinge.shape[0]
-    P = pl.shape[0]
-    for c in prange(C):
-        fb = fbuf[c]
-        st = stats[c]
-        fb[:, :] = 0.0
-        st[:] = 0.0
-        st[GUARD_I] = -1.0
-        st[GUARD_J] = -1.0
-        st[MIN_DRATIO] = 1e300
-        slo, shi = (S * c) // C, (S * (c + 1)) // C
-        _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
-        _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
-        _pairs(x, xp, v, seg, seg_r, seg_E, seg_m, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_dc, hist_xi,
-               hist_st, cp, fb, slo, shi, st, dt)
-        _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, (N * c) // C,
-                (N * (c + 1)) // C, st, dt)
-        if ind.shape[0] > 0:
-            _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
-                       hist_in, hst_in, hist_inn, hst_inn, cp, fb, slo, shi, (N * c) // C,
-                       (N * (c + 1)) // C, st, BODY0 + 2 * P, dt)
-    gx, gy = gvec[0], gvec[1]
-    egrav = 0.0
-    dglob = 0.0
-    for n in prange(N):
-        fx = m_grav[n] * gx + fext[n, 0] - eta * m[n] * v[n, 0]
-        fy = m_grav[n] * gy + fext[n, 1] - eta * m[n] * v[n, 1]
-        for c in range(C):
-            fx += fbuf[c, n, 0]
-            fy += fbuf[c, n, 1]
-        f[n, 0] = fx
-        f[n, 1] = fy
-        egrav += -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
-        dglob += eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
-    stats[0, E_GRAV] += egrav
-    stats[0, D_VISC] += dglob
+    element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
+                   seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
+                   nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
+                   ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+    _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta)
 
 
 def reduce_stats(stats: np.ndarray) -> np.ndarray:

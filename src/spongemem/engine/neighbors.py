@@ -1,10 +1,16 @@
-"""Verlet list of candidate segment pairs from a cell list, O(N) per rebuild.
+"""Verlet list of candidate node-segment contacts from a cell list, O(N) per rebuild.
 
-Rows are full (every candidate j of segment i, both ways) and sorted by j.
+Contact in 2D is node-against-rod (see :func:`~spongemem.engine.contact.node_rod_contacts`), so
+the list is kept per node: row n holds every segment j that node n can touch before the next
+rebuild, sorted by j so that the pieces of one rod are contiguous. A segment enters the row when
+its distance to n is below the pair's contact distance plus the skin; segments containing n, and
+the rod neighbours of n's owner segment (held apart by bending, not contact), never do.
 
-The list is rebuilt when a node has moved more than half the skin since the last build (then no
-pair can have come into contact unseen). Tangential contact history lives on the list entries
-and is carried over, pair by pair, to the new list.
+The list is rebuilt when a node has moved more than half the skin since the last build (then the
+distance of any node-segment pair changed by less than the skin, and no pair can have come into
+contact unseen). Tangential contact history lives on the list entries and is carried over,
+entry by entry, to the new list. Per-entry contact constants (contact distance, normal stiffness
+and dashpots) are computed once per build.
 """
 from __future__ import annotations
 
@@ -14,6 +20,9 @@ import numpy as np
 from numba import njit, prange
 
 from spongemem.engine.geometry import point_seg_param
+
+# columns of the per-entry constants
+NB_DC, NB_KN, NB_GN, NB_GT = range(4)
 
 
 @njit(cache=True)
@@ -40,19 +49,21 @@ def _dist(x, seg, i, j):
 
 
 @njit(cache=True)
-def _cells(x, seg, bound, skin):
+def _cells(x, seg, seg_r, skin):
+    """Cell list of segment midpoints; a cell is wide enough that every segment a node can
+    touch within the skin has its midpoint in the node's 3 x 3 block of cells."""
     S = seg.shape[0]
     mid = np.empty((S, 2))
+    hmax = 0.0
     rmax = 0.0
     for i in range(S):
         a, b = seg[i, 0], seg[i, 1]
         mid[i, 0] = 0.5 * (x[a, 0] + x[b, 0])
         mid[i, 1] = 0.5 * (x[a, 1] + x[b, 1])
-        hl = 0.5 * math.sqrt((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2) + bound[i]
-        bound[i] = hl
-        if hl > rmax:
-            rmax = hl
-    cell = 2.0 * rmax + skin
+        hl = 0.5 * math.sqrt((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2)
+        hmax = max(hmax, hl)
+        rmax = max(rmax, seg_r[i])
+    cell = hmax + 2.0 * rmax + skin
     lo0, lo1 = mid[:, 0].min(), mid[:, 1].min()
     hi0, hi1 = mid[:, 0].max(), mid[:, 1].max()
     nc0 = int((hi0 - lo0) / cell) + 1
@@ -74,149 +85,174 @@ def _cells(x, seg, bound, skin):
     for i in range(S):
         order[fill[cid[i]]] = i
         fill[cid[i]] += 1
-    return mid, cell, lo0, lo1, nc0, nc1, start, order
+    return cell, lo0, lo1, nc0, nc1, start, order
+
+
+@njit(cache=True, inline="always")
+def _cand_dc(x, x0, seg, seg_r, seg_rod, n, i, j, rest_frac):
+    """Contact distance of node n (owner segment i) against segment j, or -1 if the pair is
+    never a contact candidate."""
+    c, d = seg[j, 0], seg[j, 1]
+    if n == c or n == d:
+        return -1.0
+    if seg_rod[i] == seg_rod[j] and abs(i - j) == 1:
+        return -1.0
+    dc = seg_r[i] + seg_r[j]
+    # pairs that touch in the pristine network (near junctions) repel only once they come
+    # closer than rest_frac of their pristine distance
+    d0 = _dist(x0, seg, i, j)
+    if rest_frac * d0 < dc:
+        dc = rest_frac * d0
+    return dc
 
 
 @njit(parallel=True, cache=True)
-def _scan(x, seg, mid, bound, skin, cell, lo0, lo1, nc0, nc1, start, order, ptr, out_j, fill):
-    S = seg.shape[0]
-    for i in prange(S):
-        c0 = int((mid[i, 0] - lo0) / cell)
-        c1 = int((mid[i, 1] - lo1) / cell)
-        k = ptr[i] if fill else 0
-        for d0 in range(-1, 2):
-            e0 = c0 + d0
-            if e0 < 0 or e0 >= nc0:
-                continue
-            for d1 in range(-1, 2):
-                e1 = c1 + d1
-                if e1 < 0 or e1 >= nc1:
-                    continue
-                cc = e0 * nc1 + e1
-                for q in range(start[cc], start[cc + 1]):
-                    j = order[q]
-                    if j == i:
-                        continue
-                    dx, dy = mid[i, 0] - mid[j, 0], mid[i, 1] - mid[j, 1]
-                    rr = bound[i] + bound[j] + skin
-                    if dx * dx + dy * dy > rr * rr:
-                        continue
-                    if fill:
-                        out_j[k] = j
-                    k += 1
+def _scan(x, x0, seg, seg_r, seg_rod, owner, skin, rest_frac, cell, lo0, lo1, nc0, nc1, start,
+          order, ptr, out_j, out_dc, fill):
+    N = x.shape[0]
+    for n in prange(N):
+        i = owner[n]
+        k = ptr[n] if fill else 0
+        if i >= 0:
+            c0 = min(max(int((x[n, 0] - lo0) / cell), -1), nc0)
+            c1 = min(max(int((x[n, 1] - lo1) / cell), -1), nc1)
+            for e0 in range(max(c0 - 1, 0), min(c0 + 2, nc0)):
+                for e1 in range(max(c1 - 1, 0), min(c1 + 2, nc1)):
+                    cc = e0 * nc1 + e1
+                    for q in range(start[cc], start[cc + 1]):
+                        j = order[q]
+                        c, d = seg[j, 0], seg[j, 1]
+                        t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0],
+                                            x[d, 1])
+                        dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
+                        dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+                        rr = seg_r[i] + seg_r[j] + skin
+                        if dx * dx + dy * dy >= rr * rr:
+                            continue
+                        dc = _cand_dc(x, x0, seg, seg_r, seg_rod, n, i, j, rest_frac)
+                        if dc < 0.0 or dx * dx + dy * dy >= (dc + skin) ** 2:
+                            continue
+                        if fill:
+                            out_j[k] = j
+                            out_dc[k] = dc
+                        k += 1
         if not fill:
-            ptr[i + 1] = k
+            ptr[n + 1] = k
+        else:                       # insertion sort of the (short) row by segment index
+            for u in range(ptr[n] + 1, k):
+                jj, dd = out_j[u], out_dc[u]
+                w = u - 1
+                while w >= ptr[n] and out_j[w] > jj:
+                    out_j[w + 1] = out_j[w]
+                    out_dc[w + 1] = out_dc[w]
+                    w -= 1
+                out_j[w + 1] = jj
+                out_dc[w + 1] = dd
 
 
 @njit(parallel=True, cache=True)
-def _finish(x, x0, seg, seg_r, seg_rod, ptr, nb_j, nb_dc, keep, rest_frac):
-    S = seg.shape[0]
-    for i in prange(S):
-        for e in range(ptr[i], ptr[i + 1]):
+def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
+    for n in prange(ptr.shape[0] - 1):
+        i = owner[n]
+        for e in range(ptr[n], ptr[n + 1]):
             j = nb_j[e]
-            # bonded neighbours inside a rod are held apart by bending, not by contact
-            keep[e] = not (seg_rod[i] == seg_rod[j] and abs(i - j) == 1)
-            dc = seg_r[i] + seg_r[j]
-            # pairs that touch in the pristine network (near junctions) repel only once they
-            # come closer than rest_frac of their pristine distance
-            d0 = _dist(x0, seg, i, j)
-            if rest_frac * d0 < dc:
-                dc = rest_frac * d0
-            nb_dc[e] = dc
-
-
-@njit(cache=True)
-def _compact(ptr, nb_j, nb_dc, keep):
-    S = ptr.shape[0] - 1
-    nptr = np.zeros(S + 1, np.int64)
-    k = 0
-    for i in range(S):
-        for e in range(ptr[i], ptr[i + 1]):
-            if keep[e]:
-                nb_j[k] = nb_j[e]
-                nb_dc[k] = nb_dc[e]
-                k += 1
-        nptr[i + 1] = k
-    return nptr, nb_j[:k].copy(), nb_dc[:k].copy()
-
-
-@njit(parallel=True, cache=True)
-def _sort_rows(ptr, nb_j, nb_dc):
-    """Sort each row by segment index, so that pieces of one rod are contiguous."""
-    for i in prange(ptr.shape[0] - 1):
-        a, b = ptr[i], ptr[i + 1]
-        o = np.argsort(nb_j[a:b])
-        nb_j[a:b] = nb_j[a:b][o]
-        nb_dc[a:b] = nb_dc[a:b][o]
+            Eeff = 2.0 * seg_E[i] * seg_E[j] / (seg_E[i] + seg_E[j])
+            kn = kfac * Eeff
+            meff = seg_m[i] * seg_m[j] / (seg_m[i] + seg_m[j])
+            nb_p[e, NB_KN] = kn
+            nb_p[e, NB_GN] = 2.0 * zeta * math.sqrt(kn * meff)
+            nb_p[e, NB_GT] = 2.0 * zeta * math.sqrt(ktr * kn * meff)
 
 
 @njit(parallel=True, cache=True)
 def _carry(optr, oj, oxi, ost, ptr, nb_j, xi, stt):
-    S = ptr.shape[0] - 1
-    for i in prange(S):
-        for e in range(ptr[i], ptr[i + 1]):
+    for n in prange(ptr.shape[0] - 1):
+        q = optr[n]
+        q1 = optr[n + 1]
+        for e in range(ptr[n], ptr[n + 1]):   # both rows are sorted: merge
             j = nb_j[e]
-            xi[e, :] = 0.0
-            stt[e, :] = 0
-            for q in range(optr[i], optr[i + 1]):
-                if oj[q] == j:
-                    xi[e, :] = oxi[q, :]
-                    stt[e, :] = ost[q, :]
-                    break
+            while q < q1 and oj[q] < j:
+                q += 1
+            if q < q1 and oj[q] == j:
+                xi[e] = oxi[q]
+                stt[e] = ost[q]
+            else:
+                xi[e] = 0.0
+                stt[e] = 0
 
 
 class NeighborList:
-    """Candidate rod-rod contact pairs with per-pair contact distance and tangential history.
+    """Candidate node-segment contacts with per-entry contact constants and tangential history.
 
     Parameters
     ----------
+    seg, seg_r, seg_rod : ndarray
+        Segments (node pairs), their radii (m) and rods.
+    owner : ndarray
+        For each node the one segment whose rod-neighbours it never contacts (-1: none).
+    x0 : ndarray
+        Pristine node positions (m).
     skin : float
         Verlet skin in m.
+    seg_E, seg_m : ndarray
+        Young's modulus (Pa) and mass (kg) of each segment.
+    cp : ndarray
+        Contact parameters (see :mod:`spongemem.engine.contact`): k_n = cp[0] * E_eff (N/m),
+        k_t / k_n, damping ratio.
     rest_frac : float
         Fraction of the pristine distance below which pairs touching in the pristine state repel.
     """
 
-    def __init__(self, seg, seg_r, seg_rod, x0, skin, rest_frac=0.9):
-        self.seg, self.seg_r, self.seg_rod, self.x0 = seg, seg_r, seg_rod, x0
+    def __init__(self, seg, seg_r, seg_rod, owner, x0, skin, seg_E, seg_m, cp, rest_frac=0.9):
+        self.seg, self.seg_r, self.seg_rod, self.owner, self.x0 = seg, seg_r, seg_rod, owner, x0
+        self.seg_E, self.seg_m, self.cp = seg_E, seg_m, cp
         self.skin = float(skin)
         self.rest_frac = float(rest_frac)
-        S = seg.shape[0]
-        self.ptr = np.zeros(S + 1, np.int64)
+        N = x0.shape[0]
+        self.ptr = np.zeros(N + 1, np.int64)
         self.j = np.zeros(0, np.int64)
-        self.dc = np.zeros(0)
-        self.xi = np.zeros((0, 2))       # tangential spring of the owner's two nodes, m
-        self.st = np.zeros((0, 2), np.int8)
+        self.p = np.zeros((0, 4))        # contact distance (m), k_n (N/m), g_n, g_t (N s/m)
+        self.xi = np.zeros(0)            # tangential spring of each entry, m
+        self.st = np.zeros(0, np.int8)   # 0 open, 1 stick, 2 slide
         self.x_build = None
+        self.body_build = np.zeros((0, 2))
         self.builds = 0
 
-    def build(self, x):
-        """Rebuild from positions ``x`` (m), carrying tangential history over."""
-        S = self.seg.shape[0]
-        bound = self.seg_r.copy()
-        mid, cell, lo0, lo1, nc0, nc1, start, order = _cells(x, self.seg, bound, self.skin)
-        ptr = np.zeros(S + 1, np.int64)
-        _scan(x, self.seg, mid, bound, self.skin, cell, lo0, lo1, nc0, nc1, start, order, ptr,
-              np.zeros(0, np.int64), False)
+    @property
+    def dc(self) -> np.ndarray:
+        """Contact distance of each entry (m)."""
+        return self.p[:, NB_DC]
+
+    def build(self, x, bodies=None):
+        """Rebuild from positions ``x`` (m), carrying tangential history over. ``bodies``
+        (B, 2) are the positions (m) of bodies whose candidate lists follow this one."""
+        N = x.shape[0]
+        cell, lo0, lo1, nc0, nc1, start, order = _cells(x, self.seg, self.seg_r, self.skin)
+        ptr = np.zeros(N + 1, np.int64)
+        args = (x, self.x0, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin,
+                self.rest_frac, cell, lo0, lo1, nc0, nc1, start, order)
+        _scan(*args, ptr, np.zeros(0, np.int64), np.zeros(0), False)
         ptr = np.cumsum(ptr)
         nb_j = np.empty(ptr[-1], np.int64)
-        _scan(x, self.seg, mid, bound, self.skin, cell, lo0, lo1, nc0, nc1, start, order, ptr,
-              nb_j, True)
-        nb_dc = np.empty(len(nb_j))
-        keep = np.empty(len(nb_j), np.bool_)
-        _finish(x, self.x0, self.seg, self.seg_r, self.seg_rod, ptr, nb_j, nb_dc, keep,
-                self.rest_frac)
-        ptr, nb_j, nb_dc = _compact(ptr, nb_j, nb_dc, keep)
-        _sort_rows(ptr, nb_j, nb_dc)
-        xi = np.empty((len(nb_j), 2))
-        stt = np.empty((len(nb_j), 2), np.int8)
+        nb_p = np.empty((ptr[-1], 4))
+        dc = np.empty(ptr[-1])
+        _scan(*args, ptr, nb_j, dc, True)
+        nb_p[:, NB_DC] = dc
+        _constants(ptr, nb_j, nb_p, self.owner, self.seg_E, self.seg_m, float(self.cp[0]),
+                   float(self.cp[1]), float(self.cp[2]))
+        xi = np.empty(len(nb_j))
+        stt = np.empty(len(nb_j), np.int8)
         _carry(self.ptr, self.j, self.xi, self.st, ptr, nb_j, xi, stt)
-        self.ptr, self.j, self.dc, self.xi, self.st = ptr, nb_j, nb_dc, xi, stt
+        self.ptr, self.j, self.p, self.xi, self.st = ptr, nb_j, nb_p, xi, stt
         self.x_build = x.copy()
+        if bodies is not None:
+            self.body_build = np.array(bodies, float).reshape(-1, 2)
         self.builds += 1
 
     def pairs_in_contact(self):
         """Segment pairs (i, j) in contact, with the state (1 stick, 2 slide) and tangential
-        spring (m) of each of their contacts (one row per node-segment contact)."""
-        rows = np.repeat(np.arange(len(self.ptr) - 1), np.diff(self.ptr))
-        e, slot = np.nonzero(self.st > 0)
-        return np.stack([rows[e], self.j[e]], 1), self.st[e, slot], self.xi[e, slot]
+        spring (m) of each of their contacts (one row per node-segment contact; i is the owner
+        segment of the node)."""
+        rows = np.repeat(self.owner[:len(self.ptr) - 1], np.diff(self.ptr))
+        e = np.nonzero(self.st > 0)[0]
+        return np.stack([rows[e], self.j[e]], 1), self.st[e], self.xi[e]

@@ -122,7 +122,8 @@ class Simulation:
         self.stats_raw = np.zeros((self.threads, BODY0 + 2 * (P + K)))
         self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
-        self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, network.nodes, self.skin)
+        self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, md.owner, network.nodes,
+                                      self.skin, md.seg_E, md.seg_m, self.cp)
         self.neighbors.build(self.x)
         self._check_rest_overlaps()
         self._evaluate(0.0)
@@ -166,7 +167,7 @@ class Simulation:
         return (self.fbuf, self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
                 self.damping, md.seg, md.seg_l0, md.seg_k, md.seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
-                md.hinge, md.h_th0, md.h_k, md.h_c, nl.ptr, nl.j, nl.dc,
+                md.hinge, md.h_th0, md.h_k, md.h_c, nl.ptr, nl.j, nl.p,
                 nl.xi, nl.st, self.cp, pl, mu_pl, self.hist_pl, self.hst_pl, ind, mu_in,
                 self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
 

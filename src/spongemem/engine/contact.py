@@ -1,0 +1,317 @@
+"""Contact kernels: the contact law, rod-rod (node against rod) contact and contact with rigid
+bodies (planes, indenters). All arrays in SI units; forces are added into a buffer ``fb``.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from spongemem.engine.geometry import point_rect, point_seg_param
+from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
+
+# layout of the per-chunk statistics row
+E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK, N_SLIDE, \
+    GUARD_I, GUARD_J, MIN_DRATIO, BODY0 = range(15)
+
+# contact parameter vector
+CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD = range(6)
+
+
+@njit(cache=True, inline="always")
+def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
+    """Penalty normal force with damping and a Cundall-Strack tangential spring capped at mu Fn.
+
+    ``vn``, ``vt`` are the relative normal / tangential velocities (m/s), ``dut`` the relative
+    tangential displacement since the last evaluation (m).
+    Returns (Fn, Ft, xi, state, e_normal, e_tangential, d_friction, d_viscous). ``state`` is 1
+    when sticking and 2 when sliding; below the cap the tangential force is exactly -kt xi once
+    the contact is at rest (true stick, no creep).
+    """
+    fn = kn * delta - gn * vn
+    if fn < 0.0:
+        fn = 0.0
+    # energy taken out by the normal dashpot: the part of fn that is not the spring's
+    dvisc = (kn * delta - fn) * vn * dt
+    xi = xi + dut
+    cap = (muk if st == 2 else mus) * fn
+    fel = kt * xi
+    dfric = 0.0
+    if abs(fel) > cap:
+        xnew = cap / kt if xi > 0.0 else -cap / kt
+        dfric = cap * abs(xi - xnew)
+        xi = xnew
+        ft = -kt * xi
+        st = 2
+    else:
+        ft = -fel - gt * vt
+        if ft > cap:
+            ft = cap
+        elif ft < -cap:
+            ft = -cap
+        dvisc -= (ft + fel) * vt * dt
+        st = 1
+    return fn, ft, xi, st, 0.5 * kn * delta * delta, 0.5 * kt * xi * xi, dfric, dvisc
+
+
+@njit(cache=True, inline="always")
+def _add_at(fb, a, b, s, fx, fy):
+    fb[a, 0] += (1.0 - s) * fx
+    fb[a, 1] += (1.0 - s) * fy
+    fb[b, 0] += s * fx
+    fb[b, 1] += s * fy
+
+
+@njit(cache=True, inline="always")
+def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, gfrac, hist_xi,
+              hist_st, fb, st, dt, rmin):
+    """One node-segment contact (node n of segment i_n against segment c-d = j_s, closest at
+    parameter t), list entry e with stiffnesses kn, kt (N/m) and dashpots gn, gt (N s/m)."""
+    qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
+    nx, ny = x[n, 0] - qx, x[n, 1] - qy
+    dist = math.sqrt(nx * nx + ny * ny)
+    if dist >= dc:
+        if hist_st[e] != 0:
+            hist_xi[e] = 0.0
+            hist_st[e] = 0
+        return
+    if dist < gfrac * dc and st[GUARD_I] < 0.0:
+        st[GUARD_I] = i_n
+        st[GUARD_J] = j_s
+    ratio = dist / dc
+    if ratio < st[MIN_DRATIO]:
+        st[MIN_DRATIO] = ratio
+    nx /= dist
+    ny /= dist
+    tx, ty = -ny, nx
+    vrx = v[n, 0] - (1 - t) * v[c, 0] - t * v[d, 0]
+    vry = v[n, 1] - (1 - t) * v[c, 1] - t * v[d, 1]
+    dux = x[n, 0] - xp[n, 0] - (1 - t) * (x[c, 0] - xp[c, 0]) - t * (x[d, 0] - xp[d, 0])
+    duy = x[n, 1] - xp[n, 1] - (1 - t) * (x[c, 1] - xp[c, 1]) - t * (x[d, 1] - xp[d, 1])
+    delta = dc - dist
+    fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
+        delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
+        mus, muk, hist_xi[e], hist_st[e], dt)
+    hist_xi[e] = xi
+    hist_st[e] = s2
+    fx = fn * nx + ft * tx
+    fy = fn * ny + ft * ty
+    fb[n, 0] += fx
+    fb[n, 1] += fy
+    _add_at(fb, c, d, t, -fx, -fy)
+    st[E_CN] += en
+    st[E_CT] += et
+    st[D_FRIC] += dfr
+    st[D_VISC] += dvi
+    st[N_CONT] += 1.0
+    if s2 == 2:
+        st[N_SLIDE] += 1.0
+    else:
+        st[N_STICK] += 1.0
+    ovl = delta / rmin
+    if ovl > st[MAX_OVL]:
+        st[MAX_OVL] = ovl
+
+
+@njit(cache=True, inline="always")
+def _other_at(i, slot, seg_next):
+    """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
+    if slot == 1:
+        return seg_next[i]
+    if i > 0 and seg_next[i - 1] == i:
+        return i - 1
+    return -1
+
+
+@njit(cache=True)
+def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_p,
+                      hist_xi, hist_st, cp, fb, lo, hi, st, dt):
+    """Rod-rod contacts of nodes lo..hi.
+
+    In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
+    is node-against-rod: each node n meets each nearby piece of another rod (a run of
+    consecutive segments in n's sorted Verlet row) once, at the closest point of that piece.
+    The tangential spring moves with the closest point from segment to segment along the piece.
+    A touch whose closest point is a node m of the piece is left to m when m reaches n's rod
+    between nodes, and is a node-node touch counted once (from the lower node index) otherwise.
+    """
+    ktr, mus, muk, gfrac = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD]
+    for n in range(lo, hi):
+        e = nb_ptr[n]
+        e1 = nb_ptr[n + 1]
+        if e == e1:
+            continue
+        i = owner[n]
+        other = _other_at(i, 0 if seg[i, 0] == n else 1, seg_next)
+        xn, yn = x[n, 0], x[n, 1]
+        while e < e1:
+            r0 = seg_rod[nb_j[e]]
+            f = e + 1
+            while f < e1 and nb_j[f] == nb_j[f - 1] + 1 and seg_rod[nb_j[f]] == r0:
+                f += 1
+            best, eb, tb, eh = 1e300, -1, 0.0, -1
+            for q in range(e, f):
+                if hist_st[q] != 0:
+                    eh = q
+                j = nb_j[q]
+                c, d = seg[j, 0], seg[j, 1]
+                ex, ey = x[d, 0] - x[c, 0], x[d, 1] - x[c, 1]
+                t = point_seg_param(xn, yn, x[c, 0], x[c, 1], x[d, 0], x[d, 1])
+                dx = xn - x[c, 0] - t * ex
+                dy = yn - x[c, 1] - t * ey
+                dd = dx * dx + dy * dy
+                if dd < best:
+                    best, eb, tb = dd, q, t
+            dcb = nb_p[eb, NB_DC] if eb >= 0 else 0.0
+            count = eb >= 0 and best < dcb * dcb
+            if count and (tb <= 0.0 or tb >= 1.0):
+                j = nb_j[eb]
+                m = seg[j, 0] if tb <= 0.0 else seg[j, 1]
+                for sgm in (i, other):
+                    if sgm < 0:
+                        continue
+                    p0, p1 = seg[sgm, 0], seg[sgm, 1]
+                    tt = point_seg_param(x[m, 0], x[m, 1], x[p0, 0], x[p0, 1], x[p1, 0],
+                                         x[p1, 1])
+                    if 0.0 < tt < 1.0:
+                        ex = x[m, 0] - x[p0, 0] - tt * (x[p1, 0] - x[p0, 0])
+                        ey = x[m, 1] - x[p0, 1] - tt * (x[p1, 1] - x[p0, 1])
+                        if ex * ex + ey * ey < dcb * dcb:
+                            count = False   # m meets n's rod between nodes: m's contact
+                if count and m < n:
+                    count = False           # node-node: counted from the lower index
+            if count:
+                if eh >= 0 and eh != eb:    # the closest point moved to another segment
+                    hist_xi[eb] = hist_xi[eh]
+                    hist_st[eb] = hist_st[eh]
+                    hist_xi[eh] = 0.0
+                    hist_st[eh] = 0
+                j = nb_j[eb]
+                kn = nb_p[eb, NB_KN]
+                _node_seg(x, xp, v, n, seg[j, 0], seg[j, 1], tb, eb, i, j, kn, ktr * kn,
+                          nb_p[eb, NB_GN], nb_p[eb, NB_GT], mus, muk, dcb, gfrac, hist_xi,
+                          hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
+            elif eh >= 0:
+                hist_xi[eh] = 0.0
+                hist_st[eh] = 0
+            e = f
+
+
+@njit(cache=True, inline="always")
+def _body_contact(x, xp, v, n, c, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn, kt, gn,
+                  gt, mus, muk, hist, hst, hi_, hj_, fb, st, rr, dt):
+    """Contact of the rod point (1 - t) x[n] + t x[c] with a rigid body; n = c for a node.
+    (nx, ny) is the unit normal from the body to the rod, (bvx, bvy) the body velocity and
+    (bdx, bdy) its displacement since the last evaluation."""
+    nx /= dist
+    ny /= dist
+    tx, ty = -ny, nx
+    vrx = (1 - t) * v[n, 0] + t * v[c, 0] - bvx
+    vry = (1 - t) * v[n, 1] + t * v[c, 1] - bvy
+    dux = (1 - t) * (x[n, 0] - xp[n, 0]) + t * (x[c, 0] - xp[c, 0]) - bdx
+    duy = (1 - t) * (x[n, 1] - xp[n, 1]) + t * (x[c, 1] - xp[c, 1]) - bdy
+    fn, ft, xi, s2, en, et, dfr, dvi = contact_law(
+        delta, vrx * nx + vry * ny, vrx * tx + vry * ty, dux * tx + duy * ty, kn, kt, gn, gt,
+        mus, muk, hist[hi_, hj_], hst[hi_, hj_], dt)
+    hist[hi_, hj_] = xi
+    hst[hi_, hj_] = s2
+    fx, fy = fn * nx + ft * tx, fn * ny + ft * ty
+    _add_at(fb, n, c, t, fx, fy)
+    st[body] -= fx
+    st[body + 1] -= fy
+    st[E_CN] += en
+    st[E_CT] += et
+    st[D_FRIC] += dfr
+    st[D_VISC] += dvi
+    ovl = delta / rr
+    if ovl > st[MAX_OVL]:
+        st[MAX_OVL] = ovl
+
+
+@njit(cache=True)
+def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, st, dt):
+    """Node-plane contacts: a capsule chain touches a half-plane first at its nodes.
+
+    pl[p] = (px, py, nx, ny, dux, duy, vx, vy): a point on the plane, its unit normal into the
+    sample, its displacement since the last evaluation and its velocity."""
+    kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
+    for n in range(lo, hi):
+        for p in range(pl.shape[0]):
+            nx, ny = pl[p, 2], pl[p, 3]
+            gap = (x[n, 0] - pl[p, 0]) * nx + (x[n, 1] - pl[p, 1]) * ny
+            delta = node_r[n] - gap
+            if delta <= 0.0:
+                hist[n, p] = 0.0
+                hst[n, p] = 0
+                continue
+            kn = 2.0 * kfac * node_E[n]   # rigid wall: only the rod deforms
+            kt = ktr * kn
+            gn = 2.0 * zeta * math.sqrt(kn * m[n])
+            gt = 2.0 * zeta * math.sqrt(kt * m[n])
+            _body_contact(x, xp, v, n, n, 0.0, nx, ny, 1.0, delta, BODY0 + 2 * p, pl[p, 6],
+                          pl[p, 7], pl[p, 4], pl[p, 5], kn, kt, gn, gt, pl_mu[p, 0], pl_mu[p, 1],
+                          hist, hst, n, p, fb, st, node_r[n], dt)
+
+
+@njit(cache=True)
+def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
+               hist, hst, histn, hstn, cp, fb, slo, shi, nlo, nhi, st, body0, dt):
+    """Rod-indenter contacts. ind[k] = (type, cx, cy, size, height, dux, duy, vx, vy), with
+    (dux, duy) the body's displacement since the last evaluation. Type 0 is a cylinder of radius
+    ``size`` centred at (cx, cy), met by each segment at its closest point. Type 1 is a flat
+    punch of half-width ``size`` whose bottom face centre is (cx, cy), rising ``height``: its
+    faces meet the nodes, its two lower corners the segment interiors (both continuous)."""
+    kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
+    K = ind.shape[0]
+    for k in range(K):
+        cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
+        bdx, bdy, bvx, bvy = ind[k, 5], ind[k, 6], ind[k, 7], ind[k, 8]
+        mus, muk = ind_mu[k, 0], ind_mu[k, 1]
+        body = body0 + 2 * k
+        for i in range(slo, shi):
+            a, b = seg[i, 0], seg[i, 1]
+            for slot in range(2):
+                if ind[k, 0] == 0.0:
+                    if slot == 1:
+                        break
+                    px, py, rad = cx, cy, size + seg_r[i]
+                else:
+                    px, py, rad = cx - size if slot == 0 else cx + size, cy, seg_r[i]
+                t = point_seg_param(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+                qx = x[a, 0] + t * (x[b, 0] - x[a, 0])
+                qy = x[a, 1] + t * (x[b, 1] - x[a, 1])
+                nx, ny = qx - px, qy - py
+                dist = math.sqrt(nx * nx + ny * ny)
+                delta = rad - dist
+                if ind[k, 0] == 0.0:   # split a contact at a shared node among its segments
+                    w = 1.0 / deg[a] if t <= 0.0 else (1.0 / deg[b] if t >= 1.0 else 1.0)
+                else:                  # corner on a segment interior; nodes meet the faces
+                    w = 0.0 if (t <= 0.0 or t >= 1.0 or qy < cy) else 1.0
+                if delta <= 0.0 or w == 0.0 or dist <= 0.0:
+                    hist[i, k, slot] = 0.0
+                    hst[i, k, slot] = 0
+                    continue
+                kn = 2.0 * w * kfac * seg_E[i]
+                kt = ktr * kn
+                gn = 2.0 * zeta * math.sqrt(kn * seg_m[i])
+                gt = 2.0 * zeta * math.sqrt(kt * seg_m[i])
+                _body_contact(x, xp, v, a, b, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy,
+                              kn, kt, gn, gt, mus, muk, hist[:, k, :], hst[:, k, :], i, slot, fb,
+                              st, seg_r[i], dt)
+        if ind[k, 0] != 1.0:
+            continue
+        for n in range(nlo, nhi):
+            qx, qy = point_rect(x[n, 0], x[n, 1], cx - size, cy, cx + size, cy + ind[k, 4])
+            nx, ny = x[n, 0] - qx, x[n, 1] - qy
+            dist = math.sqrt(nx * nx + ny * ny)
+            delta = node_r[n] - dist
+            if delta <= 0.0 or dist <= 0.0:
+                histn[n, k] = 0.0
+                hstn[n, k] = 0
+                continue
+            kn = 2.0 * kfac * node_E[n]
+            kt = ktr * kn
+            gn = 2.0 * zeta * math.sqrt(kn * m[n])
+            gt = 2.0 * zeta * math.sqrt(kt * m[n])
+            _body_contact(x, xp, v, n, n, 0.0, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn,
+                          kt, gn, gt, mus, muk, histn, hstn, n, k, fb, st, node_r[n], dt)
