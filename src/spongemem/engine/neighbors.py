@@ -54,14 +54,15 @@ def _cells(x, seg, seg_r, skin):
     touch within the skin has its midpoint in the node's 3 x 3 block of cells."""
     S = seg.shape[0]
     mid = np.empty((S, 2))
+    hl = np.empty(S)
     hmax = 0.0
     rmax = 0.0
     for i in range(S):
         a, b = seg[i, 0], seg[i, 1]
         mid[i, 0] = 0.5 * (x[a, 0] + x[b, 0])
         mid[i, 1] = 0.5 * (x[a, 1] + x[b, 1])
-        hl = 0.5 * math.sqrt((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2)
-        hmax = max(hmax, hl)
+        hl[i] = 0.5 * math.sqrt((x[b, 0] - x[a, 0]) ** 2 + (x[b, 1] - x[a, 1]) ** 2)
+        hmax = max(hmax, hl[i])
         rmax = max(rmax, seg_r[i])
     cell = hmax + 2.0 * rmax + skin
     lo0, lo1 = mid[:, 0].min(), mid[:, 1].min()
@@ -85,11 +86,11 @@ def _cells(x, seg, seg_r, skin):
     for i in range(S):
         order[fill[cid[i]]] = i
         fill[cid[i]] += 1
-    return cell, lo0, lo1, nc0, nc1, start, order
+    return mid, hl, cell, lo0, lo1, nc0, nc1, start, order
 
 
 @njit(cache=True, inline="always")
-def _cand_dc(x, x0, seg, seg_r, seg_rod, n, i, j, rest_frac):
+def _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac):
     """Contact distance of node n (owner segment i) against segment j, or -1 if the pair is
     never a contact candidate."""
     c, d = seg[j, 0], seg[j, 1]
@@ -99,15 +100,19 @@ def _cand_dc(x, x0, seg, seg_r, seg_rod, n, i, j, rest_frac):
         return -1.0
     dc = seg_r[i] + seg_r[j]
     # pairs that touch in the pristine network (near junctions) repel only once they come
-    # closer than rest_frac of their pristine distance
-    d0 = _dist(x0, seg, i, j)
-    if rest_frac * d0 < dc:
-        dc = rest_frac * d0
+    # closer than rest_frac of their pristine distance; the pristine bounding circles
+    # (mid0, hl0) rule most pairs out cheaply
+    mx, my = mid0[i, 0] - mid0[j, 0], mid0[i, 1] - mid0[j, 1]
+    lim = dc / rest_frac + hl0[i] + hl0[j]
+    if mx * mx + my * my < lim * lim:
+        d0 = _dist(x0, seg, i, j)
+        if rest_frac * d0 < dc:
+            dc = rest_frac * d0
     return dc
 
 
 @njit(parallel=True, cache=True)
-def _scan(x, x0, seg, seg_r, seg_rod, owner, skin, rest_frac, cell, lo0, lo1, nc0, nc1, start,
+def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl, cell, lo0, lo1, nc0, nc1, start,
           order, ptr, out_j, out_dc, fill):
     N = x.shape[0]
     for n in prange(N):
@@ -121,15 +126,18 @@ def _scan(x, x0, seg, seg_r, seg_rod, owner, skin, rest_frac, cell, lo0, lo1, nc
                     cc = e0 * nc1 + e1
                     for q in range(start[cc], start[cc + 1]):
                         j = order[q]
+                        rr = seg_r[i] + seg_r[j] + skin
+                        mx, my = x[n, 0] - mid[j, 0], x[n, 1] - mid[j, 1]
+                        if mx * mx + my * my >= (rr + hl[j]) ** 2:
+                            continue
                         c, d = seg[j, 0], seg[j, 1]
                         t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0],
                                             x[d, 1])
                         dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
                         dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
-                        rr = seg_r[i] + seg_r[j] + skin
                         if dx * dx + dy * dy >= rr * rr:
                             continue
-                        dc = _cand_dc(x, x0, seg, seg_r, seg_rod, n, i, j, rest_frac)
+                        dc = _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac)
                         if dc < 0.0 or dx * dx + dy * dy >= (dc + skin) ** 2:
                             continue
                         if fill:
@@ -208,6 +216,7 @@ class NeighborList:
         self.seg_E, self.seg_m, self.cp = seg_E, seg_m, cp
         self.skin = float(skin)
         self.rest_frac = float(rest_frac)
+        self.mid0, self.hl0 = _cells(x0, seg, seg_r, self.skin)[:2]
         N = x0.shape[0]
         self.ptr = np.zeros(N + 1, np.int64)
         self.j = np.zeros(0, np.int64)
@@ -227,10 +236,11 @@ class NeighborList:
         """Rebuild from positions ``x`` (m), carrying tangential history over. ``bodies``
         (B, 2) are the positions (m) of bodies whose candidate lists follow this one."""
         N = x.shape[0]
-        cell, lo0, lo1, nc0, nc1, start, order = _cells(x, self.seg, self.seg_r, self.skin)
+        mid, hl, cell, lo0, lo1, nc0, nc1, start, order = _cells(x, self.seg, self.seg_r,
+                                                                 self.skin)
         ptr = np.zeros(N + 1, np.int64)
-        args = (x, self.x0, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin,
-                self.rest_frac, cell, lo0, lo1, nc0, nc1, start, order)
+        args = (x, self.x0, self.mid0, self.hl0, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin,
+                self.rest_frac, mid, hl, cell, lo0, lo1, nc0, nc1, start, order)
         _scan(*args, ptr, np.zeros(0, np.int64), np.zeros(0), False)
         ptr = np.cumsum(ptr)
         nb_j = np.empty(ptr[-1], np.int64)

@@ -9,6 +9,7 @@ import numpy as np
 
 from spongemem.errors import InputError, PassThroughError, require
 from spongemem.engine import integrate as ig
+from spongemem.engine import relax as rx
 from spongemem.engine.bodies import Contact, Floor, Indenter, Plate
 from spongemem.engine.kernels import (BODY0, D_FRIC, E_BEND, E_CN, E_CT, E_GRAV, E_STRETCH,
                                       GUARD_I, GUARD_J, MAX_OVL, MIN_DRATIO, N_CONT, N_SLIDE,
@@ -122,6 +123,8 @@ class Simulation:
         self.stats_raw = np.zeros((self.threads, BODY0 + 2 * (P + K)))
         self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
+        # pairs closer than contact + mass_skin weigh in the relaxation masses
+        self.mass_skin = 0.2 * self.skin
         self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, md.owner, network.nodes,
                                       self.skin, md.seg_E, md.seg_m, self.cp)
         self.neighbors.build(self.x)
@@ -222,25 +225,42 @@ class Simulation:
                                self.neighbors.x_build, 0.5 * self.skin, self.acc, *args)
 
     def relax(self, rtol: float = 1e-4, *, ftol: float | None = None,
-              max_iter: int = 200_000) -> RelaxResult:
+              max_iter: int = 200_000, method: str = "dr") -> RelaxResult:
         """Relax to mechanical equilibrium with FIRE; bodies hold still.
 
         Converged when the largest free nodal force is below ``ftol`` (N), by default ``rtol``
-        times the load scale :attr:`force_scale`.
+        times the load scale :attr:`force_scale`. ``method="dr"`` (default) runs FIRE on
+        dynamic-relaxation masses, each node at its own stable step, with the forces taken at
+        rest (see :mod:`spongemem.engine.relax` for what the path preserves); ``"fire"`` runs
+        FIRE on the simulation's masses, with velocity-dependent forces.
         """
         tol = float(ftol) if ftol is not None else rtol * self.force_scale
         require(tol > 0, "ftol", f"must be > 0 N, got {tol}")
+        require(method in ("dr", "fire"), "method", f"must be 'dr' or 'fire', got {method!r}")
         # a relaxation starts from rest; bodies that jumped are seen through their displacement
         self.v[:] = 0.0
-        fs = np.array([self.dt, 0.25, 0.0, 2.0 * self.dt, 0.02 * self.dt])
         its = 0
         ev0 = self.force_evaluations
         self._evaluate(0.0)
-        for done in self._loop(self._fire, int(max_iter), fs, tol):
+        if method == "fire":
+            fs = np.array([self.dt, 0.25, 0.0, 2.0 * self.dt, 0.02 * self.dt])
+            loop = self._loop(self._fire, int(max_iter), fs, tol)
+        else:
+            p = rx.FIRE_DR
+            fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"],
+                           p["finc"], p["fdec"], p["alpha0"], p["falpha"], p["alphamin"]])
+            N = self.model.n_nodes
+            self._dr = (np.zeros((N, 2)), np.zeros((N, 2)), self.mass_skin, np.zeros((N, 2)))
+            loop = self._loop(self._fire_dr, int(max_iter), fs, tol)
+        for done in loop:
             its += done
         self.v[:] = 0.0
         res = float(ig.residual(self.f, self.free))
         return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
+
+    def _fire_dr(self, n, fs, tol, x, xp, v, f, free, *args):
+        return rx.fire_dr_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
+                                0.5 * self.skin, self.acc, *self._dr, *args)
 
     def _fire(self, n, fs, tol, x, xp, v, f, free, *args):
         return ig.fire_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
