@@ -52,7 +52,8 @@ class Simulation:
     dt : float, optional
         Time step in s; default :func:`~spongemem.engine.model.stable_dt` with ``safety``.
     threads : int, optional
-        Number of threads (default: numba's).
+        Number of threads (default: numba's); networks of fewer than ``NODES_PER_CHUNK``
+        nodes per thread use fewer. Results are reproducible for a given thread count.
 
     Examples
     --------
@@ -62,6 +63,8 @@ class Simulation:
     >>> sim.time > 0
     True
     """
+
+    NODES_PER_CHUNK = 2000   # smallest share of a thread, nodes
 
     def __init__(self, network: Network, *, contact: Contact | None = None,
                  floor: Floor | None | bool = True, plates=True, indenters=(),
@@ -119,8 +122,11 @@ class Simulation:
         self.hst_inn = np.zeros((N, K), np.int8)
         self._packed = {}
         self.acc = np.zeros(3)    # friction dissipation, viscous dissipation, work of bodies (J)
-        self.fbuf = np.zeros((self.threads, N, 2))
-        self.stats_raw = np.zeros((self.threads, BODY0 + 2 * (P + K)))
+        # work chunks (one per thread); small networks run serially, where a parallel pass
+        # would cost more in thread start-up than it saves
+        self.chunks = max(1, min(self.threads, N // self.NODES_PER_CHUNK))
+        self.fbuf = np.zeros((self.chunks, N, 2))
+        self.stats_raw = np.zeros((self.chunks, BODY0 + 2 * (P + K)))
         self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
         # pairs closer than contact + mass_skin weigh in the relaxation masses
@@ -225,14 +231,15 @@ class Simulation:
                                self.neighbors.x_build, 0.5 * self.skin, self.acc, *args)
 
     def relax(self, rtol: float = 1e-4, *, ftol: float | None = None,
-              max_iter: int = 200_000, method: str = "dr") -> RelaxResult:
+              max_iter: int = 200_000, method: str = "fire") -> RelaxResult:
         """Relax to mechanical equilibrium with FIRE; bodies hold still.
 
         Converged when the largest free nodal force is below ``ftol`` (N), by default ``rtol``
-        times the load scale :attr:`force_scale`. ``method="dr"`` (default) runs FIRE on
+        times the load scale :attr:`force_scale`. ``method="fire"`` (default) runs FIRE on the
+        simulation's masses, with velocity-dependent forces; ``"dr"`` runs FIRE on
         dynamic-relaxation masses, each node at its own stable step, with the forces taken at
-        rest (see :mod:`spongemem.engine.relax` for what the path preserves); ``"fire"`` runs
-        FIRE on the simulation's masses, with velocity-dependent forces.
+        rest (about 3x fewer evaluations; see :mod:`spongemem.engine.relax` for what its path
+        preserves; with friction and large increments it can end on another branch).
         """
         tol = float(ftol) if ftol is not None else rtol * self.force_scale
         require(tol > 0, "ftol", f"must be > 0 N, got {tol}")
@@ -294,7 +301,7 @@ class Simulation:
         self.hst_in = np.concatenate([self.hst_in, np.zeros((S, 1, 2), np.int8)], axis=1)
         self.hist_inn = np.concatenate([self.hist_inn, np.zeros((N, 1))], axis=1)
         self.hst_inn = np.concatenate([self.hst_inn, np.zeros((N, 1), np.int8)], axis=1)
-        self.stats_raw = np.zeros((self.threads, self.stats_raw.shape[1] + 2))
+        self.stats_raw = np.zeros((self.chunks, self.stats_raw.shape[1] + 2))
         self._evaluate(0.0)
 
     # ------------------------------------------------------------------ boundary helpers
