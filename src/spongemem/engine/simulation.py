@@ -9,6 +9,7 @@ import numpy as np
 
 from spongemem.errors import InputError, PassThroughError, require
 from spongemem.engine import integrate as ig
+from spongemem.engine import relax as rx
 from spongemem.engine.bodies import Contact, Floor, Indenter, Plate
 from spongemem.engine.kernels import (BODY0, D_FRIC, E_BEND, E_CN, E_CT, E_GRAV, E_STRETCH,
                                       GUARD_I, GUARD_J, MAX_OVL, MIN_DRATIO, N_CONT, N_SLIDE,
@@ -51,7 +52,8 @@ class Simulation:
     dt : float, optional
         Time step in s; default :func:`~spongemem.engine.model.stable_dt` with ``safety``.
     threads : int, optional
-        Number of threads (default: numba's).
+        Number of threads (default: numba's); networks of fewer than ``NODES_PER_CHUNK``
+        nodes per thread use fewer. Results are reproducible for a given thread count.
 
     Examples
     --------
@@ -61,6 +63,8 @@ class Simulation:
     >>> sim.time > 0
     True
     """
+
+    NODES_PER_CHUNK = 2000   # smallest share of a thread, nodes
 
     def __init__(self, network: Network, *, contact: Contact | None = None,
                  floor: Floor | None | bool = True, plates=True, indenters=(),
@@ -122,11 +126,17 @@ class Simulation:
         self._packed = {}
         self._static = False
         self.acc = np.zeros(3)    # friction dissipation, viscous dissipation, work of bodies (J)
-        self.fbuf = np.zeros((self.threads, N, 2))
-        self.stats_raw = np.zeros((self.threads, BODY0 + 2 * (P + K)))
+        # work chunks (one per thread); small networks run serially, where a parallel pass
+        # would cost more in thread start-up than it saves
+        self.chunks = max(1, min(self.threads, N // self.NODES_PER_CHUNK))
+        self.fbuf = np.zeros((self.chunks, N, 2))
+        self.stats_raw = np.zeros((self.chunks, BODY0 + 2 * (P + K)))
         self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
-        self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, network.nodes, self.skin)
+        # pairs closer than contact + mass_skin weigh in the relaxation masses
+        self.mass_skin = 0.2 * self.skin
+        self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, md.owner, network.nodes,
+                                      self.skin, md.seg_E, md.seg_m, self.cp)
         self.neighbors.build(self.x)
         self._check_rest_overlaps()
         self._evaluate(0.0)
@@ -174,7 +184,7 @@ class Simulation:
         return (self.fbuf, self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
                 self.damping, md.seg, md.seg_l0, md.seg_k, seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
-                md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.dc,
+                md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.p,
                 nl.xi, nl.st, self.cp, pl, mu_pl, self.hist_pl, self.hst_pl, ind, mu_in,
                 self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
 
@@ -229,30 +239,48 @@ class Simulation:
                                self.neighbors.x_build, 0.5 * self.skin, self.acc, *args)
 
     def relax(self, rtol: float = 1e-4, *, ftol: float | None = None,
-              max_iter: int = 200_000) -> RelaxResult:
+              max_iter: int = 200_000, method: str = "fire") -> RelaxResult:
         """Relax to mechanical equilibrium with FIRE; bodies hold still.
 
         Converged when the largest free nodal force is below ``ftol`` (N), by default ``rtol``
-        times the load scale :attr:`force_scale`.
+        times the load scale :attr:`force_scale`. ``method="fire"`` (default) runs FIRE on the
+        simulation's masses, with velocity-dependent forces; ``"dr"`` runs FIRE on
+        dynamic-relaxation masses, each node at its own stable step, with the forces taken at
+        rest (about 3x fewer evaluations; see :mod:`spongemem.engine.relax` for what its path
+        preserves; with friction and large increments it can end on another branch).
         """
         tol = float(ftol) if ftol is not None else rtol * self.force_scale
         require(tol > 0, "ftol", f"must be > 0 N, got {tol}")
+        require(method in ("dr", "fire"), "method", f"must be 'dr' or 'fire', got {method!r}")
         # a relaxation starts from rest; bodies that jumped are seen through their displacement
         self.v[:] = 0.0
-        h = self.dt_static
-        fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
         its = 0
         ev0 = self.force_evaluations
         self._static = True
         try:
             self._evaluate(0.0)
-            for done in self._loop(self._fire, int(max_iter), fs, tol):
+            if method == "fire":
+                h = self.dt_static
+                fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
+                loop = self._loop(self._fire, int(max_iter), fs, tol)
+            else:
+                p = rx.FIRE_DR
+                fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"],
+                               p["finc"], p["fdec"], p["alpha0"], p["falpha"], p["alphamin"]])
+                N = self.model.n_nodes
+                self._dr = (np.zeros((N, 2)), np.zeros((N, 2)), self.mass_skin, np.zeros((N, 2)))
+                loop = self._loop(self._fire_dr, int(max_iter), fs, tol)
+            for done in loop:
                 its += done
         finally:
             self._static = False
             self.v[:] = 0.0
         res = float(ig.residual(self.f, self.free))
         return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
+
+    def _fire_dr(self, n, fs, tol, x, xp, v, f, free, *args):
+        return rx.fire_dr_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
+                                0.5 * self.skin, self.acc, *self._dr, *args)
 
     def _fire(self, n, fs, tol, x, xp, v, f, free, *args):
         return ig.fire_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
@@ -286,7 +314,7 @@ class Simulation:
         self.hst_in = np.concatenate([self.hst_in, np.zeros((S, 1, 2), np.int8)], axis=1)
         self.hist_inn = np.concatenate([self.hist_inn, np.zeros((N, 1))], axis=1)
         self.hst_inn = np.concatenate([self.hst_inn, np.zeros((N, 1), np.int8)], axis=1)
-        self.stats_raw = np.zeros((self.threads, self.stats_raw.shape[1] + 2))
+        self.stats_raw = np.zeros((self.chunks, self.stats_raw.shape[1] + 2))
         self._evaluate(0.0)
 
     def set_friction(self, mu: float, mu_k: float | None = None) -> None:
