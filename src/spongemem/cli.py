@@ -174,6 +174,29 @@ def init(path: Path = typer.Argument(Path("spongemem.toml"), help="Where to writ
     typer.echo(f"wrote {path}")
 
 
+@app.command()
+def fit(run_dir: Path = typer.Argument(..., help="A run directory (simulated or analysed)."),
+        model: str = typer.Option("chain", help="block, chain or preisach."),
+        gamma: float = typer.Option(None, help="Fit the cycles at this strain (default: the largest)."),
+        mu: float = typer.Option(None, help="... and this friction coefficient (default: the largest)."),
+        indenter: str = typer.Option(None, help="Indenter name (default: the first).")):
+    """Fit a reduced model to the F-I loops of a run; writes fit_MODEL.json and plots/fit_MODEL.png."""
+    from spongemem.models.fit_run import fit_run, write_fit
+    from spongemem.results.rundir import load_run
+
+    if not (run_dir / "summary.json").is_file() or not (run_dir / "results.h5").is_file():
+        _fail(f"run_dir: {run_dir} is not a run directory (summary.json and results.h5 needed)", 2)
+    try:
+        run = load_run(run_dir)
+        res, depth, force, state = fit_run(run, model, gamma, mu, indenter)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    jp, pp = write_fit(run_dir, res, depth, force, state, model)
+    typer.echo(f"{state['cycles']} cycles at gamma = {state['gamma']:.3f}, mu = {state['mu']:g}")
+    typer.echo(res.summary())
+    typer.echo(f"wrote {jp} and {pp}")
+
+
 def main():
     try:
         app()

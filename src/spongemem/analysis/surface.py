@@ -56,7 +56,7 @@ def surface_profile(x: np.ndarray, seg: np.ndarray, r: np.ndarray, centres: np.n
     Examples
     --------
     >>> x = np.array([[0.0, 1.0], [2.0, 1.0]]); seg = np.array([[0, 1]])
-    >>> surface_profile(x, seg, np.array([0.1]), np.array([-1.0, 1.0, 2.05])).round(4).tolist()
+    >>> surface_profile(x, seg, np.array([0.1]), np.array([-1.0, 0.525, 2.05])).round(4).tolist()
     [nan, 1.1, 1.0866]
     """
     out = np.full(len(centres), -np.inf)

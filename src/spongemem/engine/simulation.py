@@ -317,15 +317,15 @@ class Simulation:
         self.stats_raw = np.zeros((self.chunks, self.stats_raw.shape[1] + 2))
         self._evaluate(0.0)
 
-    def set_friction(self, mu: float, mu_k: float | None = None) -> None:
-        """Set the friction coefficient of rod-rod contact and of every body (floor, plates,
-        indenters) from now on; sticking contacts keep their tangential springs, capped at the
-        new mu F_n at the next step."""
+    def set_friction(self, mu: float, mu_k: float | None = None, bodies: bool = True) -> None:
+        """Set the friction coefficient of rod-rod contact and, with ``bodies``, of every body
+        (floor, plates, indenters) from now on; sticking contacts keep their tangential
+        springs, capped at the new mu F_n at the next step."""
         self.contact = Contact(mu=mu, mu_k=mu_k, stiffness=self.contact.stiffness,
                                tangential=self.contact.tangential, damping=self.contact.damping,
                                guard=self.contact.guard)
         self.cp[3], self.cp[4] = self.contact.mu, self.contact.mu_k
-        for body in [*self._planes, *self.indenters]:
+        for body in [*self._planes, *self.indenters] if bodies else []:
             body.mu, body.mu_k = self.contact.mu, self.contact.mu_k
 
     # ------------------------------------------------------------------ boundary helpers

@@ -106,6 +106,7 @@ class SolverConfig(_Strict):
     damping: float | None = Field(None, ge=0, allow_inf_nan=False)
     rtol: float = Field(1e-4, gt=0, le=0.1)
     settle: bool = Field(True, description="rate mode: relax to equilibrium after every move")
+    max_iter: int = Field(50_000, ge=100, le=10_000_000)
     plate_increment: Pos | None = None
     depth_increment: Pos | None = None
     gravity: float = Field(9.81, ge=0, le=1e4)
@@ -186,10 +187,12 @@ class Hold(_Step):
 
 
 class SetFriction(_Step):
-    """Change mu of rods, plates, floor and indenters from here on."""
+    """Change the rod-rod mu from here on, and with ``bodies`` (default) that of the plates,
+    the floor and the indenters too."""
 
     type: Literal["friction"]
     mu: float = Field(ge=0, le=10)
+    bodies: bool = True
 
 
 class Reset(_Step):

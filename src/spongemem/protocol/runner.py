@@ -54,6 +54,7 @@ class _Op:
     kind: str                 # compress, release, indent, withdraw, hold, friction, reset
     step: int
     value: float = 0.0
+    flag: bool = True
     mode: str = "symmetric"
     names: tuple = ()
     protocol: str = "indent"
@@ -81,7 +82,7 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
             elif isinstance(s, C.Hold):
                 ops.append(_Op("hold", q, s.time))
             elif isinstance(s, C.SetFriction):
-                ops.append(_Op("friction", q, s.mu))
+                ops.append(_Op("friction", q, s.mu, flag=s.bodies))
             elif isinstance(s, C.Reset):
                 ops.append(_Op("reset", q))
             elif isinstance(s, C.P2):
@@ -138,6 +139,7 @@ class Runner:
         self.writer = RunWriter(out, cfg.model_dump(mode="json"), [i.name for i in cfg.indenters],
                                 self.bins)
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
+        self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
         self._new_sim()
         self.loading_curves: list[tuple[list, list]] = []
 
@@ -174,7 +176,18 @@ class Runner:
         self.reference = None
         self.sites: list[tuple[float, float]] = []
         self.erase_ref: dict[float, np.ndarray] = {}
-        self.sim.relax(self.cfg.solver.rtol)
+        self._relax(self.cfg.solver.rtol)
+
+    def _relax(self, rtol):
+        """FIRE relaxation capped at ``solver.max_iter``; unconverged ones are counted (and
+        reported) rather than stopping the run: deep in densification frictional packings can
+        keep a residual far above the tolerance."""
+        res = self.sim.relax(rtol, max_iter=self.cfg.solver.max_iter)
+        self.relaxations += 1
+        if not res.converged:
+            self.unconverged += 1
+            self.worst_residual = max(self.worst_residual, res.residual / self.sim.force_scale)
+        return res
 
     def _park_height(self):
         # above any surface the sample can reach: it bulges up by at most ~ gamma L0 / 2
@@ -235,7 +248,7 @@ class Runner:
             if sol.mode == "quasistatic":
                 for (b, _), g in zip(targets, goal):
                     b.position = g
-                s.relax(sol.rtol)
+                self._relax(sol.rtol)
             else:
                 speed = self._speed(phase)
                 chunk = max(float(np.linalg.norm(g - b.position)) for (b, _), g in zip(targets, goal))
@@ -249,7 +262,7 @@ class Runner:
             if k < n:
                 self._record(op.step, cycle, phase)
         if sol.mode == "rate" and sol.settle:
-            s.relax(sol.rtol)
+            self._relax(sol.rtol)
         self._record(op.step, cycle, phase)
 
     def _speed(self, phase):
@@ -299,7 +312,7 @@ class Runner:
     def _settle(self):
         """Relax tightly (rtol / 10) before a surface is measured: at rtol the slow collective
         modes (gravity, the bulge) leave the surface ~1e-2 l short of equilibrium."""
-        self.sim.relax(0.1 * self.cfg.solver.rtol)
+        self._relax(0.1 * self.cfg.solver.rtol)
 
     def _ensure_zero(self, names):
         if self.reference is None:
@@ -316,7 +329,7 @@ class Runner:
                 raise InputError(f"indenters.{n}.x", "the indenter misses the sample")
             self.zero[n] = y0
             ind.position = np.array([ind.position[0], y0 + self._clearance(ind)])
-        self.sim.relax(self.cfg.solver.rtol)
+        self._relax(self.cfg.solver.rtol)
 
     def _clearance(self, ind):
         return 0.25 * self.l
@@ -401,16 +414,18 @@ class Runner:
                     self._hold(op)
                 elif op.kind == "friction":
                     self.mu = op.value
-                    self.sim.set_friction(op.value)
+                    self.sim.set_friction(op.value, bodies=op.flag)
                     self.zero, self.reference = {}, None
-                    self.sim.relax(self.cfg.solver.rtol)
+                    self._relax(self.cfg.solver.rtol)
                 elif op.kind == "reset":
                     self._new_sim()
                     self._record(op.step, -1, "idle")
                 self.progress((q + 1) / len(self.ops), f"{op.kind} {op.protocol if op.kind in ('indent', 'withdraw') else ''}".strip())
         finally:
             self.writer.set_compression(self._compression())
-            self.writer.close()
+            self.writer.close({"relaxations": self.relaxations,
+                               "unconverged_relaxations": self.unconverged,
+                               "worst_residual_over_force_scale": self.worst_residual})
         return self.writer.summary()
 
     def _compression(self):

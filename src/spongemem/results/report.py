@@ -58,6 +58,12 @@ def write_report(run, figures, extra: str = "") -> Path:
         for k in range(len(er["gamma"])):
             lines.append(f"| {er['gamma'][k]:.3f} | {int(er['sites'][k])} | "
                          f"{_mm(float(er['I_d_old_sites'][k]))} | {_mm(float(er['rms'][k]))} |")
+    at = run.get("attrs", {})
+    if "relaxations" in at:
+        lines += ["", "## Solver", "",
+                  f"- {at['relaxations']} FIRE relaxations, {at['unconverged_relaxations']} stopped "
+                  f"at the iteration cap (worst residual {at['worst_residual_over_force_scale']:.3g} "
+                  "x EI/l^2)"]
     lines += ["", "## Figures", ""]
     for p in figures:
         lines.append(f"![{p.stem}](plots/{p.name})")
