@@ -1,19 +1,11 @@
 """The paper's claims on a small network (the demo shows them on the default one).
 
-Status (measured, see the issue notes): claim 1 holds. Claims 2 and 3 do NOT hold on this
-6 x 4 network and are marked strict xfail, so that the suite records the defect and turns red
-the day they start to hold (remove the marker then). Measured with seed 1: plastic I_d/I_c =
-0.09 and -0.08 (the surface rods re-buckle upward under a 3 l punch); frictionless 0.35 for the
-first cycle: a frictionless network this small keeps a dent by snapping into another buckled
-configuration (geometric multistability), not by friction. On the 10 x 5 demo network claim 2
-holds (0.18, 0.25, 0.23) and claim 3 still fails (mu = 0 gives 0.36 at I_c = 2 l).
-
-A 6 x 4 honeycomb of thick struts (r/l = 0.16) under a flat punch 3 l wide, P2 cycles to
-I_c = 2 l and 3 l (rate mode, inertial number 0.04, each move settled by FIRE):
-1. elastic state (gamma = 0.1, mu = 0.5): I_d (surface) / I_c <= 0.03 for every cycle;
-2. plastic state (gamma = 0.6, mu = 0.5): I_d (surface) / I_c >= 0.1 for every cycle;
-3. friction is the cause: the same plastic P2 from the pristine network with mu = 0 gives
-   I_d (surface) / I_c <= 0.03 and at most a quarter of the mu = 0.5 value.
+Status (measured with seed 1): claims 1 and 2 hold (elastic I_d/I_c = 0.001, 0.004; plastic
+0.344, 0.371). Claim 3 does NOT hold and is marked strict xfail, so the suite records the defect
+and turns red the day it starts to hold (remove the marker then): with rod-rod mu = 0 the dent
+is 0.297, 0.274 of I_c. The punch (3 l) covers most of the compressed sample (about 4 l
+between the plates), so the plates' friction can hold the pushed-down block and the struts
+re-buckle into another configuration; a sample much wider than the punch is the next test.
 """
 import pytest
 
@@ -27,8 +19,8 @@ def _ratios(tmp_path, name, gamma, mu):
         "name": name,
         "network": {"kind": "honeycomb", "nx": 6, "ny": 4, "l": L, "r": 8e-5, "segments": 4,
                     "perturbation": 0.05, "seed": 1},
-        "contact": {"mu": mu},
-        "indenters": [{"shape": "flat", "width": 3 * L}],
+        "contact": {"mu": mu, "plate_mu": 0.5, "floor_mu": 0.5},
+        "indenters": [{"shape": "flat", "width": 3 * L, "mu": 0.5}],
         "solver": {"inertial_number": 0.04},
         "output": {"samples_per_rod": 2, "snapshots": False},
         "steps": [{"type": "compress", "gamma": gamma}, {"type": "p2", "I_c": [2 * L, 3 * L]}]})
@@ -49,14 +41,13 @@ def test_elastic_state_springs_back(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="6 x 4 network: plastic I_d/I_c = 0.09, -0.08 (< 0.1)")
 def test_plastic_state_keeps_the_dent(plastic):
     assert all(v >= 0.1 for v in plastic)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="frictionless small networks keep dents by re-buckling "
-                   "(mu = 0 gives I_d/I_c = 0.35)")
+@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.30 and 0.27 "
+                   "of I_c (plate friction and re-buckling)")
 def test_friction_is_the_cause(tmp_path, plastic):
     frictionless = _ratios(tmp_path, "frictionless", 0.6, 0.0)
     for v0, v in zip(frictionless, plastic):

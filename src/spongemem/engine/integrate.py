@@ -183,6 +183,17 @@ def residual(f, free):
 
 
 @njit(cache=True)
+def power(f, v, free):
+    """FIRE's power P = F . v over the free degrees of freedom."""
+    P = 0.0
+    for n in range(f.shape[0]):
+        for d in range(2):
+            if free[n, d]:
+                P += f[n, d] * v[n, d]
+    return P
+
+
+@njit(cache=True)
 def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
@@ -198,11 +209,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
         if residual(f, free) < ftol:
             fs[0], fs[1], fs[2] = dt, alpha, npos
             return it, DONE
-        P = 0.0
-        for n in range(N):
-            for d in range(2):
-                if free[n, d]:
-                    P += f[n, d] * v[n, d]
+        P = power(f, v, free)
         if P > 0.0:
             npos += 1
             if npos > 5:

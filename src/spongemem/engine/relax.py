@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from spongemem.engine.geometry import point_rect, point_seg_param
-from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, residual
+from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual
 from spongemem.engine.kernels import CP_KN, CP_KT, CP_MUS, compute_forces
 from spongemem.engine.neighbors import NB_DC, NB_KN
 
@@ -175,11 +175,7 @@ def fire_dr_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, md
         if residual(f, free) < ftol:
             fs[0], fs[1], fs[2] = dt, alpha, npos
             return it, DONE
-        P = 0.0
-        for n in range(N):
-            for d in range(2):
-                if free[n, d]:
-                    P += f[n, d] * v[n, d]
+        P = power(f, v, free)
         if P > 0.0:
             npos += 1
             if npos > nmin:

@@ -3,8 +3,8 @@
 Bodies move in one of two ways (``solver.mode``):
 
 - ``rate``: explicit dynamics, bodies at constant speed. The speed is set by the inertial
-  number I_n (``solver.inertial_number``): plates at a strain rate I_n / T_b, indenters at
-  I_n l / T_b, with T_b = l^2 sqrt(rho A / EI) the bending period of a rod. Mass-proportional
+  number I_n (``solver.inertial_number``): plates and indenters move at I_n l / T_b, with
+  T_b = l^2 sqrt(rho A / EI) the bending period of a rod. Mass-proportional
   numerical damping (default 1 / T_b) removes the ringing of snap-throughs. Every move ends
   with a FIRE relaxation (``solver.settle``, default on), so turning points and the states
   after each step are equilibria; turn it off to follow viscous relaxation in a ``hold``.
@@ -266,10 +266,10 @@ class Runner:
         self._record(op.step, cycle, phase)
 
     def _speed(self, phase):
-        In = self.cfg.solver.inertial_number
-        if phase in ("compress", "release"):
-            return In * 0.5 * self.net.width / self.T_b
-        return In * self.l / self.T_b
+        # plates and indenters move at the same speed I_n l / T_b: the material next to a
+        # plate then moves as fast as the material under the punch (a faster plate loads the
+        # sample through inertia and numerical drag, not through its rods)
+        return self.cfg.solver.inertial_number * self.l / self.T_b
 
     # ------------------------------------------------------------------ operations
     def _set_gamma_targets(self, gamma, mode):
