@@ -235,3 +235,28 @@ def test_synthetic_is_seeded():
     a2 = synthetic_loops(b, PATH, seed=5)[1]
     assert np.array_equal(a1, a2)
     assert not np.array_equal(a1, synthetic_loops(b, PATH, seed=6)[1])
+
+
+def test_model_run_directory_and_fit_cli(tmp_path):
+    """A block driven through P2 writes a run directory; `spongemem fit` on it recovers the
+    block's k and mu f_plate (noise-free data: to 1e-3)."""
+    import json
+    from typer.testing import CliRunner
+
+    from spongemem.cli import app
+    from spongemem.models import BlockModel
+    from spongemem.models.rundir import write_model_run
+
+    block = BlockModel(k=80.0, mu=0.5, f_plate=0.1)
+    s = write_model_run(block, [1e-3, 2e-3, 3e-3], 2e-5, tmp_path / "run", gamma=0.6, mu=0.5)
+    assert [c["index"] for c in s["cycles"]] == [0, 1, 2]
+    # above the slip threshold the block slides back to x_d = mu f / k
+    assert s["cycles"][-1]["I_d_surface"] == pytest.approx(0.05 / 80.0, rel=1e-9)
+    res = CliRunner().invoke(app, ["fit", str(tmp_path / "run"), "--model", "block"])
+    assert res.exit_code == 0, res.output
+    fit = json.loads((tmp_path / "run" / "fit_block.json").read_text())
+    assert fit["fitted"]["k"]["value"] == pytest.approx(80.0, rel=1e-3)
+    assert fit["fitted"]["mu_f"]["value"] == pytest.approx(0.05, rel=1e-3)
+    assert (tmp_path / "run" / "plots" / "fit_block.png").is_file()
+    bad = CliRunner().invoke(app, ["fit", str(tmp_path / "run"), "--model", "spline"])
+    assert bad.exit_code == 2 and "model:" in bad.output
