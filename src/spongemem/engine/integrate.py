@@ -183,6 +183,16 @@ def residual(f, free):
 
 
 @njit(cache=True)
+def uphill(x, v, free, dt):
+    """FIRE's reaction to P <= 0: step back half a step and stop every node."""
+    for n in range(x.shape[0]):
+        for d in range(2):
+            if free[n, d]:
+                x[n, d] -= 0.5 * dt * v[n, d]
+            v[n, d] = 0.0
+
+
+@njit(cache=True)
 def power(f, v, free):
     """FIRE's power P = F . v over the free degrees of freedom."""
     P = 0.0
@@ -219,11 +229,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
             npos = 0
             dt = max(dt * 0.5, dtmin)
             alpha = 0.25
-            for n in range(N):
-                for d in range(2):
-                    if free[n, d]:
-                        x[n, d] -= 0.5 * dt * v[n, d]
-                    v[n, d] = 0.0
+            uphill(x, v, free, dt)
         vn2 = 0.0
         an2 = 0.0
         for n in range(N):

@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from spongemem.engine.geometry import point_rect, point_seg_param
-from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual
+from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
 from spongemem.engine.kernels import CP_KN, CP_KT, CP_MUS, compute_forces
 from spongemem.engine.neighbors import NB_DC, NB_KN
 
@@ -185,11 +185,7 @@ def fire_dr_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, md
             npos = 0
             dt = max(dt * fdec, dtmin)
             alpha = alpha0
-            for n in range(N):
-                for d in range(2):
-                    if free[n, d]:
-                        x[n, d] -= 0.5 * dt * v[n, d]
-                    v[n, d] = 0.0
+            uphill(x, v, free, dt)
         vn2 = 0.0
         an2 = 0.0
         for n in range(N):
