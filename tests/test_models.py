@@ -260,3 +260,28 @@ def test_model_run_directory_and_fit_cli(tmp_path):
     assert (tmp_path / "run" / "plots" / "fit_block.png").is_file()
     bad = CliRunner().invoke(app, ["fit", str(tmp_path / "run"), "--model", "spline"])
     assert bad.exit_code == 2 and "model:" in bad.output
+
+
+def test_models_run_the_protocol_objects(tmp_path):
+    """A [model] config runs P2 and an erase on the block through `spongemem run` and writes the
+    same run directory: below gamma_c no friction (no dent), above it the paper's x_d; the
+    erase (release) clears the dent."""
+    from spongemem.protocol import parse_config, run_config
+
+    cfg = parse_config({
+        "model": {"kind": "block", "params": {"k": 80.0, "mu": 0.5, "f_plate": 0.1},
+                  "step": 2e-5, "gamma_c": 0.1},
+        "steps": [{"type": "compress", "gamma": 0.05}, {"type": "p2", "I_c": [1e-3]},
+                  {"type": "release"}, {"type": "compress", "gamma": 0.6},
+                  {"type": "p2", "I_c": [1e-3, 2e-3]}, {"type": "friction", "mu": 0.0},
+                  {"type": "p2", "I_c": [3e-3]}]})
+    s = run_config(cfg, tmp_path / "m")
+    d = [c["I_d_surface"] for c in s["cycles"]]
+    assert d[0] == 0.0                                   # elastic state
+    assert d[1] == pytest.approx(0.05 / 80.0, rel=1e-9)  # x_d = mu f / k (k I_c > mu f)
+    assert d[2] == pytest.approx(0.05 / 80.0, rel=1e-9)
+    assert d[3] == 0.0                                   # mu = 0: no memory
+    assert [c["mu"] for c in s["cycles"]] == [0.5, 0.5, 0.5, 0.0]
+    from spongemem.plots.figures import plot_run
+    from spongemem.results.rundir import load_run
+    assert plot_run(load_run(tmp_path / "m"))

@@ -39,7 +39,7 @@ def _execute(cfg, out: Path, title: str):
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from spongemem.protocol.runner import Runner
+    from spongemem.protocol.runner import make_runner
 
     con = Console()
     try:
@@ -47,7 +47,7 @@ def _execute(cfg, out: Path, title: str):
                       TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
                       console=con, transient=False) as prog:
             task = prog.add_task(title, total=1.0)
-            runner = Runner(cfg, out, progress=lambda f, text: prog.update(
+            runner = make_runner(cfg, out, progress=lambda f, text: prog.update(
                 task, completed=f, description=text))
             runner.run()
     except InputError as exc:

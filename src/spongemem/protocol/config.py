@@ -123,6 +123,17 @@ class OutputConfig(_Strict):
     snapshots: bool = True
 
 
+class ModelConfig(_Strict):
+    """Run a reduced model instead of the network: ``kind`` block | chain | preisach with its
+    ``params`` (SI, see :mod:`spongemem.models`), depth samples every ``step`` (m), friction
+    only at or above ``gamma_c``."""
+
+    kind: Literal["block", "chain", "preisach"]
+    params: dict[str, float] = Field(default_factory=dict)
+    step: Pos = 2e-5
+    gamma_c: float = Field(0.1, ge=0, lt=1)
+
+
 class _Step(_Strict):
     pass
 
@@ -256,6 +267,7 @@ class RunConfig(_Strict):
     indenters: list[IndenterConfig] = Field(default_factory=lambda: [IndenterConfig()])
     solver: SolverConfig = Field(default_factory=SolverConfig)
     output: OutputConfig = Field(default_factory=OutputConfig)
+    model: ModelConfig | None = None
     steps: list[Step] = Field(min_length=1)
 
     @model_validator(mode="after")

@@ -439,6 +439,14 @@ class Runner:
         return compression_observables(*best)
 
 
+def make_runner(cfg: C.RunConfig, out, progress=None):
+    """The runner of ``cfg``: the network simulation, or the reduced model of ``[model]``."""
+    if cfg.model is not None:
+        from spongemem.models.protocol import ModelRunner
+        return ModelRunner(cfg, out, progress)
+    return Runner(cfg, out, progress)
+
+
 def run_config(cfg: C.RunConfig, out, progress=None) -> dict:
     """Run ``cfg`` into the run directory ``out``; returns the summary (also in summary.json)."""
-    return Runner(cfg, out, progress).run()
+    return make_runner(cfg, out, progress).run()
