@@ -366,6 +366,11 @@ diameter = 1e-3         # m
 mode = "rate"           # "rate" (explicit dynamics) or "quasistatic" (jump + relax)
 inertial_number = 0.02  # loading rate x rod bending period; << 1 is quasi-static
 
+# [model]               # run a reduced model instead of the network (same steps, files)
+# kind = "block"        # "block", "chain" or "preisach"
+# params = { k = 80.0, mu = 0.5, f_plate = 0.1 }   # N/m, -, N
+# gamma_c = 0.1         # friction acts only from this strain on
+
 [output]
 samples_per_rod = 8     # records per rod length of indenter travel
 snapshots = true        # VTU snapshots at maximum depth and after each withdrawal
