@@ -89,9 +89,10 @@ def keff_envelopes(run):
     for q, ((g, mu), cs) in enumerate(groups.items()):
         loops = [_cycle_series(run, c) for c in cs]
         for I, F in loops:
-            ax.plot(I * 1e3, k_eff(I, F, 1e-9), lw=0.5, color=f"C{q}", alpha=0.5)
+            ax.plot(I * 1e3, k_eff(I, F, 0.05 * np.nanmax(I)), lw=0.5, color=f"C{q}", alpha=0.5)
         Imax = max(float(np.nanmax(I)) for I, _ in loops)
-        grid = np.linspace(0, Imax, 200)[1:]
+        # F/I is noise-dominated over the first sample or two: start at 5 % of the deepest I
+        grid = np.linspace(0.05 * Imax, Imax, 200)
         lk, lr = envelopes(loops, grid)
         ax.plot(grid * 1e3, lk, color=f"C{q}", lw=1.6, label=f"$\\Lambda_k$ $\\gamma$={g:.2f} $\\mu$={mu:g}")
         ax.plot(grid * 1e3, lr, color=f"C{q}", lw=1.6, ls="--", label="$\\Lambda_r$")
