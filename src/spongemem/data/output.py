@@ -18,7 +18,7 @@ from spongemem.data.calibration import RigConfig
 from spongemem.data.process import Analysis
 from spongemem.data.rig import RigRecord
 from spongemem.errors import InputError
-from spongemem.results.rundir import ENERGIES, RunWriter
+from spongemem.results.rundir import RunWriter, indenter_cycle, indenter_series
 
 INDENTER = "indenter"
 
@@ -57,35 +57,22 @@ def write_run(an: Analysis, rec: RigRecord, cfg: RigConfig, out, replace: bool =
     tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
     if tmp.exists():
         shutil.rmtree(tmp)
-    n = len(an.time)
-    nan = np.full(n, np.nan)
-    plate_force = np.full((n, 2, 2), np.nan)
-    plate_force[:, 1, 0] = an.plate_force          # the moving plate; the fixed one has no sensor
-    pos = np.stack([nan, an.z], 1)[:, None, :]
-    fin = np.stack([nan, an.force], 1)[:, None, :]
     config = run_config(rec, cfg, an)
     try:
         w = RunWriter(tmp, config, [INDENTER], np.array([np.nan]),
                       attrs={"measured": "rig", "indenter_position": "vertical stage coordinate"
                              " (up); x not measured"})
-        w.record_many({"time": an.time, "gamma": an.gamma, "step": np.full(n, -1),
-                       "cycle": an.cycle, "phase": an.phase, "plate_force": plate_force,
-                       "sigma_plate": an.sigma_plate, "indenter_position": pos,
-                       "depth": an.depth[:, None], "indenter_force": fin,
-                       "energy": np.full((n, len(ENERGIES)), np.nan),
-                       "contacts": np.full((n, 3), -1), "max_overlap": nan,
-                       "profile": nan[:, None]})
-        one = np.array([np.nan])
+        series = indenter_series(an.time, an.gamma, an.cycle, an.phase, an.depth, an.force, an.z)
+        series["plate_force"][:, 1, 0] = an.plate_force   # the moving plate; the fixed one has no sensor
+        series["sigma_plate"] = an.sigma_plate
+        w.record_many(series)
         for c in an.cycles:
-            w.cycle({"index": c["index"], "protocol": c["protocol"], "indenter": INDENTER,
-                     "gamma": c["gamma"], "mu": np.nan, "I_c": c["I_c"],
-                     "I_d_force": c["I_d_force"], "I_d_surface": np.nan,
-                     "dissipated_energy": c["dissipated_energy"], "D": np.nan,
-                     "D_err": np.nan, "D_free": np.nan, "A_free": np.nan,
-                     "F_max": c["F_max"], "F_min": c["F_min"], "x": np.nan,
-                     "half_width": cfg.geometry.indenter_radius or np.nan,
-                     "first_record": c["first"], "last_record": c["last"],
-                     "profile_max": one, "profile_after": one, "reference": one})
+            w.cycle(indenter_cycle(
+                index=c["index"], protocol=c["protocol"], indenter=INDENTER, gamma=c["gamma"],
+                I_c=c["I_c"], I_d_force=c["I_d_force"], dissipated_energy=c["dissipated_energy"],
+                F_max=c["F_max"], F_min=c["F_min"],
+                half_width=cfg.geometry.indenter_radius or np.nan,
+                first_record=c["first"], last_record=c["last"]))
         w.set_compression(an.compression)
         w.close({"analysis": an.info})
         if out.exists():

@@ -18,7 +18,7 @@ from spongemem.errors import InputError
 from spongemem.models.block import BlockModel
 from spongemem.models.chain import ChainModel
 from spongemem.models.preisach import PreisachModel
-from spongemem.results.rundir import ENERGIES, PHASES, RunWriter
+from spongemem.results.rundir import PHASES, RunWriter, indenter_cycle, indenter_series
 
 KINDS = {"block": BlockModel, "chain": ChainModel, "preisach": PreisachModel}
 
@@ -37,8 +37,7 @@ class ModelRunner:
         from spongemem.protocol.runner import expand
         self.cfg, self.m = cfg, cfg.model
         self.model = build_model(self.m)
-        self.mu0 = getattr(self.model, "mu", math.nan)
-        self.mu = self.mu0
+        self.mu = getattr(self.model, "mu", math.nan)
         self.ops = expand(cfg)
         self.progress = progress or (lambda f, t: None)
         self.names = [i.name for i in cfg.indenters]
@@ -55,23 +54,14 @@ class ModelRunner:
         n = max(1, int(math.ceil(abs(target - self.depth) / step)))
         path = np.linspace(self.depth, target, n + 1)[1:]
         F = self.model.force(np.clip(path, 0.0, None), reset=False)
-        K = len(self.names)
-        self.writer.record_many({
-            "time": self.t + np.arange(1, n + 1, dtype=float), "gamma": np.full(n, self.gamma),
-            "step": np.zeros(n, int), "cycle": np.full(n, cycle),
-            "phase": np.full(n, PHASES.index(phase)), "plate_force": np.full((n, 2, 2), np.nan),
-            "sigma_plate": np.full(n, np.nan),
-            "indenter_position": np.stack([np.full(n, np.nan), -path], 1)[:, None, :].repeat(K, 1),
-            "depth": path[:, None].repeat(K, 1),
-            "indenter_force": np.stack([np.zeros(n), F], 1)[:, None, :].repeat(K, 1),
-            "energy": np.full((n, len(ENERGIES)), np.nan), "contacts": np.full((n, 3), -1),
-            "max_overlap": np.full(n, np.nan), "profile": np.full((n, 1), np.nan)})
+        self.writer.record_many(indenter_series(
+            self.t + np.arange(1, n + 1, dtype=float), self.gamma, cycle, PHASES.index(phase),
+            path, F, -path, len(self.names), step=0, tangential=0.0))
         self.t += n
         self.depth = float(target)
 
     def run(self) -> dict:
         cycle, first, protocol = 0, None, "indent"
-        one = np.array([np.nan])
         try:
             for q, op in enumerate(self.ops):
                 if op.kind == "compress":
@@ -98,13 +88,10 @@ class ModelRunner:
                     ob = cycle_observables(np.r_[0.0, ser["depth"][first:last, 0]],
                                            np.r_[0.0, ser["indenter_force"][first:last, 0, 1]])
                     for name in self.names:
-                        self.writer.cycle({
-                            "index": cycle, "protocol": protocol, "indenter": name,
-                            "gamma": self.gamma, "mu": self.mu, **ob,
-                            "I_d_surface": float(self.model.surface_depth()), "D": np.nan,
-                            "D_err": np.nan, "D_free": np.nan, "A_free": np.nan, "x": np.nan,
-                            "half_width": np.nan, "first_record": first, "last_record": last - 1,
-                            "profile_max": one, "profile_after": one, "reference": one})
+                        self.writer.cycle(indenter_cycle(
+                            index=cycle, protocol=protocol, indenter=name, gamma=self.gamma,
+                            mu=self.mu, **ob, I_d_surface=float(self.model.surface_depth()),
+                            first_record=first, last_record=last - 1))
                     cycle, first = cycle + 1, None
                 self.progress((q + 1) / len(self.ops), op.kind)
         finally:

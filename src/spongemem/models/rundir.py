@@ -10,7 +10,7 @@ import numpy as np
 
 from spongemem.analysis.observables import cycle_observables
 from spongemem.models.paths import cycle
-from spongemem.results.rundir import ENERGIES, PHASES, RunWriter
+from spongemem.results.rundir import PHASES, RunWriter, indenter_cycle, indenter_series
 
 INDENTER = "indenter"
 
@@ -29,7 +29,6 @@ def write_model_run(model, I_c_list, step: float, out, *, protocol: str = "P2",
            "indenters": [{"name": INDENTER}], "protocol": protocol,
            "I_c": [float(v) for v in I_c_list], "step": step}
     w = RunWriter(out, cfg, [INDENTER], np.array([np.nan]), attrs={"reduced_model": cfg["model"]})
-    one = np.array([np.nan])
     t = 0
     model.reset()
     for k, Ic in enumerate(I_c_list):
@@ -39,21 +38,12 @@ def write_model_run(model, I_c_list, step: float, out, *, protocol: str = "P2",
         n = len(path)
         kmax = int(np.argmax(path))
         phase = np.where(np.arange(n) <= kmax, PHASES.index("load"), PHASES.index("unload"))
-        w.record_many({"time": t + np.arange(n, dtype=float), "gamma": np.full(n, gamma),
-                       "step": np.zeros(n, int), "cycle": np.full(n, k), "phase": phase,
-                       "plate_force": np.full((n, 2, 2), np.nan), "sigma_plate": np.full(n, np.nan),
-                       "indenter_position": np.stack([np.full(n, np.nan), -path], 1)[:, None, :],
-                       "depth": path[:, None],
-                       "indenter_force": np.stack([np.zeros(n), F], 1)[:, None, :],
-                       "energy": np.full((n, len(ENERGIES)), np.nan),
-                       "contacts": np.full((n, 3), -1), "max_overlap": np.full(n, np.nan),
-                       "profile": np.full((n, 1), np.nan)})
+        w.record_many(indenter_series(t + np.arange(n, dtype=float), gamma, k, phase, path, F,
+                                      -path, step=0, tangential=0.0))
         t += n
         ob = cycle_observables(path, F)
-        w.cycle({"index": k, "protocol": protocol, "indenter": INDENTER, "gamma": gamma,
-                 "mu": mu, **ob, "I_d_surface": float(model.surface_depth()), "D": np.nan,
-                 "D_err": np.nan, "D_free": np.nan, "A_free": np.nan, "x": np.nan,
-                 "half_width": np.nan, "first_record": first, "last_record": w.records - 1,
-                 "profile_max": one, "profile_after": one, "reference": one})
+        w.cycle(indenter_cycle(index=k, protocol=protocol, indenter=INDENTER, gamma=gamma,
+                               mu=mu, **ob, I_d_surface=float(model.surface_depth()),
+                               first_record=first, last_record=w.records - 1))
     w.close()
     return w.summary()

@@ -1,7 +1,7 @@
 """Run configuration: a TOML file validated with pydantic (SI units throughout).
 
 Unknown keys and out-of-range values are rejected with the field's path, e.g.
-``steps[2].gamma: Input should be less than 0.95``. :func:`example_config` is the commented
+``steps[2].gamma: Input should be less than 0.9``. :func:`example_config` is the commented
 example that ``spongemem init`` writes.
 
 Examples
@@ -165,7 +165,7 @@ class Compress(_Step):
     """Move the plates to strain ``gamma`` (symmetric or right plate only)."""
 
     type: Literal["compress"]
-    gamma: float = Field(ge=0, lt=0.95)
+    gamma: float = Field(ge=0, lt=0.9)
     mode: Literal["symmetric", "one-sided"] = "symmetric"
 
 
@@ -240,7 +240,7 @@ class P1(_Cycles):
     """Before every cycle erase (gamma -> 0) and re-compress to ``gamma``."""
 
     type: Literal["p1"]
-    gamma: float = Field(ge=0, lt=0.95)
+    gamma: float = Field(ge=0, lt=0.9)
 
 
 class Repeat(_Step):

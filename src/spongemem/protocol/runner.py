@@ -130,9 +130,6 @@ class Runner:
         self.mu = cfg.contact.mu
         self.ops = expand(cfg)
         self.progress = progress or (lambda frac, text: None)
-        for op in self.ops:
-            if op.kind == "compress" and op.value > 0:
-                self._check_compress(op)
         binw = cfg.output.profile_bin or self.l / 4
         nb = max(4, int(round(self.net.width / binw)))
         self.bins = (np.arange(nb) + 0.5) * self.net.width / nb
@@ -144,10 +141,6 @@ class Runner:
         self.loading_curves: list[tuple[list, list]] = []
 
     # ------------------------------------------------------------------ set-up
-    def _check_compress(self, op):
-        if op.value >= 0.9:
-            raise InputError(f"steps[{op.step}].gamma", "must be < 0.9")
-
     def _new_sim(self):
         cfg, c = self.cfg, self.cfg.contact
         mu = self.mu

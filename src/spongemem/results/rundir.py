@@ -94,6 +94,36 @@ def _fix_bins(cols: dict, B: int) -> dict:
     return out
 
 
+def indenter_series(time, gamma, cycle, phase, depth, force, z, K: int = 1, *, step: int = -1,
+                    tangential: float = np.nan) -> dict:
+    """Series columns (for :meth:`RunWriter.record_many`) of a run that measures only the
+    indenter: depth (m), F_ind (N) and the indenter height ``z`` (m) per record, the same for
+    each of K indenters; everything a rig or a reduced model does not know is NaN (contact
+    counts -1), on a single profile bin; ``tangential`` fills the indenter's x force (N)."""
+    n = len(time)
+    nan = np.full(n, np.nan)
+    col = lambda a: np.asarray(a, float)[:, None].repeat(K, 1)  # noqa: E731
+    return {"time": np.asarray(time, float), "gamma": np.broadcast_to(gamma, (n,)).astype(float),
+            "step": np.full(n, step), "cycle": np.broadcast_to(cycle, (n,)),
+            "phase": np.broadcast_to(phase, (n,)), "plate_force": np.full((n, 2, 2), np.nan),
+            "sigma_plate": nan, "indenter_position": np.stack([nan, z], 1)[:, None, :].repeat(K, 1),
+            "depth": col(depth),
+            "indenter_force": np.stack([np.full(n, tangential), force], 1)[:, None, :].repeat(K, 1),
+            "energy": np.full((n, len(ENERGIES)), np.nan), "contacts": np.full((n, 3), -1),
+            "max_overlap": nan, "profile": nan[:, None]}
+
+
+def indenter_cycle(**known) -> dict:
+    """A ``cycles`` row of a run without surface profiles: the given values, NaN for the
+    profile-based ones (D and its fits, x, footprint) and single-bin NaN profiles."""
+    one = np.array([np.nan])
+    row = {"I_d_surface": np.nan, "D": np.nan, "D_err": np.nan, "D_free": np.nan,
+           "A_free": np.nan, "x": np.nan, "half_width": np.nan, "mu": np.nan,
+           "profile_max": one, "profile_after": one, "reference": one}
+    row.update(known)
+    return row
+
+
 def _clean(v):
     if v is None:
         return None
