@@ -285,3 +285,45 @@ def test_models_run_the_protocol_objects(tmp_path):
     from spongemem.plots.figures import plot_run
     from spongemem.results.rundir import load_run
     assert plot_run(load_run(tmp_path / "m"))
+
+
+def test_chain_densification_stop_is_elastic_and_engages_at_u_g():
+    """mu = 0 leaves only the stop k_e max(u - u_g, 0): no force until the punch passes u_g
+    (the free chain follows it), then an elastic force linear in I - u_g that unloading retraces."""
+    c = ChainModel(k=5.0, k_c=50.0, mu=0.0, f_plate=0.0, beta=0.0, k_e=4.0, u_g=1e-3,
+                   n_blocks=41, n_punch=5, a=1e-3)
+    up = np.linspace(0.0, 3e-3, 61)
+    F = c.force(np.r_[up, up[::-1]])
+    Fl, Fu = F[:61], F[61:][::-1]
+    assert np.all(Fl[up <= 1e-3] == 0.0)
+    beyond = up > 1.05e-3
+    slope = np.polyfit(up[beyond] - 1e-3, Fl[beyond], 1)
+    assert abs(slope[1]) < 1e-9 * Fl.max()                     # linear from u_g on
+    assert np.allclose(Fl[beyond], np.polyval(slope, up[beyond] - 1e-3), rtol=1e-9)
+    assert np.allclose(Fu, Fl, atol=1e-12)                     # no hysteresis without friction
+    assert c.decay_length() == pytest.approx(1e-3 / np.arccosh(1 + 5.0 / 100.0))
+
+
+def test_fit_run_chain_recovers_a_chain_run_across_an_erase(tmp_path):
+    """A chain driven through P2, an erase and one more cycle: `fit_run` splits the cycles into
+    two histories at the erase and recovers all six chain parameters (noise-free: to 0.1 %),
+    with a residual far below the single block's."""
+    from spongemem.models.fit_run import cycles_of_state, fit_run
+    from spongemem.protocol import parse_config, run_config
+    from spongemem.results.rundir import load_run
+
+    truth = {"k": 5.0, "k_c": 60.0, "mu": 0.5, "f_plate": 0.004, "beta": 0.6, "k_e": 3.0,
+             "u_g": 1.5e-3}
+    cfg = parse_config({"model": {"kind": "chain", "params": truth, "step": 5e-5},
+                        "steps": [{"type": "compress", "gamma": 0.6},
+                                  {"type": "p2", "I_c": [1e-3, 2e-3, 3e-3]}, {"type": "release"},
+                                  {"type": "compress", "gamma": 0.6}, {"type": "p2", "I_c": [2.5e-3]}]})
+    run_config(cfg, tmp_path / "c")
+    run = load_run(tmp_path / "c")
+    depth, force, state = cycles_of_state(run)
+    assert state["cycles"] == 4 and state["histories"] == 2 and len(depth) == 2
+    r = fit_run(run, "chain")[0]
+    want = {"k": 5.0, "k_c": 60.0, "mu_f": 0.002, "mu_beta": 0.3, "k_e": 3.0, "u_g": 1.5e-3}
+    for n, v in want.items():
+        assert r.values[n] == pytest.approx(v, rel=1e-3), n
+    assert r.rms_rel < 0.2 * fit_run(run, "block")[0].rms_rel

@@ -6,7 +6,10 @@ Model
 Neighbours are coupled by shear springs ``k_c`` (N/m; free ends).  Each block is held to the
 ground by
 
-* an elastic spring ``k_e`` (N/m, optional, default 0), and in parallel
+* an elastic spring ``k_e`` (N/m, optional, default 0) that engages at depth ``u_g`` (m,
+  default 0): ``k_e max(u - u_g, 0)``, a densification stop (the collapsed cells under the
+  block are closed and the packing stiffens, as the network's convex loading curves show), and
+  in parallel
 * a Jenkins element: a spring ``k`` (N/m) in series with a Coulomb slider of threshold
   ``tau_i = mu * p_i``.  The slider is the frictional rearrangement of the collapsed rods;
   its position is the stored (plastic) part of the dent, the spring its elastic part.
@@ -55,8 +58,10 @@ from spongemem.errors import require
 
 
 @njit(cache=True)
-def _pieces(u, u0, g0, umax, s, k, mu, fp, beta):
-    """Linear piece ``G = c + d u`` of each block's Jenkins force at iterate ``u``; code 0/1/2."""
+def _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug):
+    """Linear piece ``G = c + d u`` of each block's ground force at iterate ``u``: the Jenkins
+    element (code 0 stick, 1 slide, 2 slide on a growing threshold) plus the elastic spring
+    ``ke max(u - ug, 0)`` (code + 3 when engaged)."""
     n = u.size
     c = np.empty(n)
     d = np.empty(n)
@@ -81,14 +86,18 @@ def _pieces(u, u0, g0, umax, s, k, mu, fp, beta):
                 c[i], d[i], code[i] = g0[i] - k * u0[i], k, 0
             else:
                 c[i], d[i], code[i] = thr, 0.0, 1
+        if u[i] > ug:
+            c[i] -= ke * ug
+            d[i] += ke
+            code[i] += 3
     return c, d, code
 
 
 @njit(cache=True)
-def _residual(u, c, d, ke, kc):
+def _residual(u, c, d, kc):
     """Net upward force each block needs from the punch: ground + coupling (N)."""
     n = u.size
-    r = c + (d + ke) * u
+    r = c + d * u
     for i in range(n):
         if i > 0:
             r[i] += kc * (u[i] - u[i - 1])
@@ -98,7 +107,7 @@ def _residual(u, c, d, ke, kc):
 
 
 @njit(cache=True)
-def _solve(c, d, ke, kc, fixed, I):
+def _solve(c, d, kc, fixed, I):
     """Tridiagonal solve: rows in ``fixed`` set u_i = I, others r_i = 0 (Thomas algorithm)."""
     n = c.size
     lo = np.zeros(n)
@@ -110,7 +119,7 @@ def _solve(c, d, ke, kc, fixed, I):
             di[i] = 1.0
             rhs[i] = I
         else:
-            di[i] = d[i] + ke
+            di[i] = d[i]
             if i > 0:
                 di[i] += kc
                 lo[i] = -kc
@@ -130,7 +139,7 @@ def _solve(c, d, ke, kc, fixed, I):
 
 
 @njit(cache=True)
-def _step(u0, g0, umax, I, I_prev, punched, k, ke, kc, mu, fp, beta, maxit):
+def _step(u0, g0, umax, I, I_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
     """Solve one monotone segment to punch depth I; returns (ok, u, g, contact, r)."""
     n = u0.size
     s = 1.0 if I > I_prev else -1.0
@@ -143,14 +152,14 @@ def _step(u0, g0, umax, I, I_prev, punched, k, ke, kc, mu, fp, beta, maxit):
     tol_u = 1e-12 * scale
     tol_f = tol_u * (k + ke + 2.0 * kc)
     contact = np.zeros(n, np.bool_)
-    c, d, code = _pieces(u, u0, g0, umax, s, k, mu, fp, beta)
-    r = _residual(u, c, d, ke, kc)
+    c, d, code = _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug)
+    r = _residual(u, c, d, kc)
     for i in range(n):
         contact[i] = punched[i] and (u[i] <= I + tol_u) and r[i] >= 0.0
     for it in range(maxit):
-        u = _solve(c, d, ke, kc, contact, I)
-        c2, d2, code2 = _pieces(u, u0, g0, umax, s, k, mu, fp, beta)
-        r = _residual(u, c2, d2, ke, kc)
+        u = _solve(c, d, kc, contact, I)
+        c2, d2, code2 = _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug)
+        r = _residual(u, c2, d2, kc)
         ok = True
         same = True
         for i in range(n):
@@ -168,13 +177,13 @@ def _step(u0, g0, umax, I, I_prev, punched, k, ke, kc, mu, fp, beta, maxit):
                     u[i] = I
             g = np.empty(n)
             for i in range(n):
-                g[i] = c2[i] + d2[i] * u[i]
+                g[i] = c2[i] + d2[i] * u[i] - ke * max(u[i] - ug, 0.0)   # Jenkins part only
             return True, u, g, contact, r
         # new pieces and contact set from the iterate (primal-dual active set)
         c, d, code = c2, d2, code2
         for i in range(n):
             if punched[i]:
-                diag = d[i] + ke + 2.0 * kc
+                diag = d[i] + 2.0 * kc
                 contact[i] = (I - u[i] + r[i] / diag) > tol_u if not contact[i] else r[i] >= -tol_f
         if same and it > 3 * n:
             break
@@ -182,7 +191,7 @@ def _step(u0, g0, umax, I, I_prev, punched, k, ke, kc, mu, fp, beta, maxit):
 
 
 @njit(cache=True)
-def _run(path, u, g, umax, I_prev, F_prev, punched, k, ke, kc, mu, fp, beta, maxit):
+def _run(path, u, g, umax, I_prev, F_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
     """Drive the chain along ``path``; arrays u, g, umax are updated in place; returns F (N)."""
     F = np.empty(path.size)
     for nn in range(path.size):
@@ -197,7 +206,7 @@ def _run(path, u, g, umax, I_prev, F_prev, punched, k, ke, kc, mu, fp, beta, max
             Fs = 0.0
             for j in range(1, nsub + 1):
                 It = I_prev + (I - I_prev) * j / nsub
-                ok, u1, g1, con, r = _step(uu, gg, um, It, Ip, punched, k, ke, kc, mu, fp, beta,
+                ok, u1, g1, con, r = _step(uu, gg, um, It, Ip, punched, k, ke, ug, kc, mu, fp, beta,
                                            maxit)
                 if not ok:
                     good = False
@@ -240,6 +249,9 @@ class ChainModel:
         Confinement gain (-): extra normal force ``beta * k * umax`` per block; ``mu*beta < 1``.
     k_e : float
         Parallel purely elastic ground spring (N/m), >= 0.
+    u_g : float
+        Depth (m, >= 0) at which ``k_e`` engages: ``k_e max(u - u_g, 0)``.  0 (default) is a plain
+        parallel spring; > 0 is a densification stop (the pores under the block are closed).
     n_blocks : int
         Number of blocks (odd, so the punch is centred).
     n_punch : int
@@ -249,7 +261,7 @@ class ChainModel:
     """
 
     def __init__(self, k=5.0, k_c=125.0, mu=0.5, f_plate=0.002, beta=1.0, k_e=0.0,
-                 n_blocks=121, n_punch=5, a=1e-3):
+                 n_blocks=121, n_punch=5, a=1e-3, u_g=0.0):
         require(np.isfinite(k) and k > 0, "k", "must be > 0 N/m")
         require(np.isfinite(k_c) and k_c > 0, "k_c", "must be > 0 N/m")
         require(np.isfinite(mu) and mu >= 0, "mu", "must be >= 0")
@@ -257,12 +269,13 @@ class ChainModel:
         require(np.isfinite(beta) and beta >= 0 and mu * beta < 1, "beta",
                 "must be >= 0 with mu*beta < 1")
         require(np.isfinite(k_e) and k_e >= 0, "k_e", "must be >= 0 N/m")
+        require(np.isfinite(u_g) and u_g >= 0, "u_g", "must be >= 0 m")
         require(int(n_blocks) >= 3 and int(n_blocks) % 2 == 1, "n_blocks", "must be odd >= 3")
         require(1 <= int(n_punch) < int(n_blocks) and int(n_punch) % 2 == 1, "n_punch",
                 "must be odd and < n_blocks")
         require(a > 0, "a", "must be > 0 m")
         self.k, self.k_c, self.mu, self.f_plate = float(k), float(k_c), float(mu), float(f_plate)
-        self.beta, self.k_e, self.a = float(beta), float(k_e), float(a)
+        self.beta, self.k_e, self.a, self.u_g = float(beta), float(k_e), float(a), float(u_g)
         self.n_blocks, self.n_punch = int(n_blocks), int(n_punch)
         c, h = self.n_blocks // 2, self.n_punch // 2
         self.punched = np.zeros(self.n_blocks, np.bool_)
@@ -271,9 +284,9 @@ class ChainModel:
 
     @property
     def params(self) -> dict:
-        """All parameters (SI): k, k_c, k_e (N/m), mu, beta (-), f_plate (N), a (m), sizes."""
+        """All parameters (SI): k, k_c, k_e (N/m), mu, beta (-), f_plate (N), a, u_g (m), sizes."""
         return {"k": self.k, "k_c": self.k_c, "mu": self.mu, "f_plate": self.f_plate,
-                "beta": self.beta, "k_e": self.k_e, "n_blocks": self.n_blocks,
+                "beta": self.beta, "k_e": self.k_e, "u_g": self.u_g, "n_blocks": self.n_blocks,
                 "n_punch": self.n_punch, "a": self.a}
 
     @classmethod
@@ -300,7 +313,7 @@ class ChainModel:
         if reset:
             self.reset()
         F = _run(path, self.u, self.g, self.umax, self.I, self.F, self.punched, self.k,
-                 self.k_e, self.k_c, self.mu, self.f_plate, self.beta, 40)
+                 self.k_e, self.u_g, self.k_c, self.mu, self.f_plate, self.beta, 40)
         self.I, self.F = float(path[-1]), float(F[-1])
         return F
 
@@ -319,6 +332,10 @@ class ChainModel:
         return x, self.u.copy()
 
     def decay_length(self, sliding: bool = False) -> float:
-        """Analytic decay length D (m): sticking (elastic) or sliding on a growing threshold."""
-        K = self.k_e + (self.mu * self.beta * self.k if sliding else self.k)
+        """Analytic decay length D (m): sticking (elastic) or sliding on a growing threshold.
+
+        The tail of a dent is shallow, so a densification stop (``u_g > 0``) is not engaged there
+        and ``k_e`` does not enter."""
+        ke = self.k_e if self.u_g == 0.0 else 0.0
+        K = ke + (self.mu * self.beta * self.k if sliding else self.k)
         return self.a / float(np.arccosh(1.0 + K / (2.0 * self.k_c)))

@@ -1,7 +1,8 @@
 """Fit a reduced model to the F-I loops of a run directory (simulated or measured).
 
-The cycles of one state (gamma, mu) are taken in time order as one continuous P2 depth
-history, so the model carries its memory from cycle to cycle as the sample did.
+The cycles of one state (gamma, mu) are taken in time order as continuous P2 depth histories,
+so the model carries its memory from cycle to cycle as the sample did.  A release or
+re-compression between two cycles (the erase) starts a new history from the erased model.
 """
 from __future__ import annotations
 
@@ -13,14 +14,17 @@ import numpy as np
 
 from spongemem.errors import InputError
 from spongemem.models.fit import fit_block, fit_chain, fit_preisach, plot_fit
+from spongemem.results.rundir import PHASES
 
 MODELS = ("block", "chain", "preisach")
+CHAIN_FREE = ("k", "k_c", "mu_f", "mu_beta", "k_e", "u_g")
 
 
 def cycles_of_state(run, gamma: float | None = None, mu: float | None = None,
                     indenter: str | None = None):
-    """Depth (m) and F_ind (N) of the cycles at one state, in time order, with the state.
+    """Depth (m) and F_ind (N) histories of the cycles at one state, with the state.
 
+    Returns lists of arrays, one per history between erases (see the module docstring).
     Default state: the largest gamma with the largest mu (the plastic, frictional state)."""
     cyc = run["cycles"]
     n = len(cyc["index"])
@@ -48,13 +52,26 @@ def cycles_of_state(run, gamma: float | None = None, mu: float | None = None,
     k = ind_names.index(indenter) if indenter in ind_names else 0
     ser = run["series"]
     idx = np.nonzero(sel)[0]
-    a, b = int(cyc["first_record"][idx[0]]), int(cyc["last_record"][idx[-1]]) + 1
-    depth = ser["depth"][a:b, k]
-    force = ser["indenter_force"][a:b, k, 1]
-    ok = np.isfinite(depth) & np.isfinite(force)
-    # the models take I >= 0 (out of contact above the zero); F = 0 there in the data too
-    return np.clip(depth[ok], 0.0, None), force[ok], {"gamma": gamma, "mu": mu,
-                                                       "indenter": indenter, "cycles": len(idx)}
+    first = np.asarray(cyc["first_record"], int)[idx]
+    last = np.asarray(cyc["last_record"], int)[idx]
+    g_ser, ph = np.asarray(ser["gamma"], float), np.asarray(ser["phase"])
+    strain_steps = [PHASES.index("compress"), PHASES.index("release")]
+    groups = [[0]]
+    for j in range(1, idx.size):
+        gap = slice(last[j - 1] + 1, first[j])
+        erased = (np.any(np.abs(g_ser[gap] - g_ser[first[j]]) > 1e-3)
+                  or np.isin(ph[gap], strain_steps).any())
+        (groups.append([j]) if erased else groups[-1].append(j))
+    depths, forces = [], []
+    for grp in groups:
+        a, b = first[grp[0]], last[grp[-1]] + 1
+        d, f = ser["depth"][a:b, k], ser["indenter_force"][a:b, k, 1]
+        ok = np.isfinite(d) & np.isfinite(f)
+        # the models take I >= 0 (out of contact above the zero); F = 0 there in the data too
+        depths.append(np.clip(d[ok], 0.0, None))
+        forces.append(f[ok])
+    return depths, forces, {"gamma": gamma, "mu": mu, "indenter": indenter,
+                            "cycles": len(idx), "histories": len(groups)}
 
 
 def fit_run(run, model: str, gamma=None, mu=None, indenter=None):
@@ -62,22 +79,63 @@ def fit_run(run, model: str, gamma=None, mu=None, indenter=None):
     if model not in MODELS:
         raise InputError("model", f"must be one of {', '.join(MODELS)}, got {model!r}")
     depth, force, state = cycles_of_state(run, gamma, mu, indenter)
-    if depth.max() <= 0 or force.max() <= 0:
+    if max(d.max() for d in depth) <= 0 or max(f.max() for f in force) <= 0:
         raise InputError("run", "the selected cycles never press on the sample")
     block = fit_block(depth, force)
     if model == "block":
         return block, depth, force, state
-    Ic = float(depth.max())
+    Ic = float(max(d.max() for d in depth))
     if model == "chain":
-        n_punch = 5
-        k = max(block.values["k"], 1e-9) / n_punch
-        start = {"k": k, "k_c": 25.0 * k, "mu_f": max(block.values["mu_f"], 1e-9) / n_punch,
-                 "mu_beta": 0.3, "k_e": 0.0, "n_blocks": 61, "n_punch": n_punch,
-                 "a": 2.0 * Ic / n_punch}
-        return fit_chain(depth, force, start), depth, force, state
+        return _fit_chain_multistart(depth, force, block, Ic, _punch_geometry(run, state)), \
+            depth, force, state
     kb = max(block.values["k"], 1e-9)
     start = {"k0": 0.3 * kb, "k_sum": 0.7 * kb, "r_med": 0.3 * Ic, "sigma": 0.5}
     return fit_preisach(depth, force, start), depth, force, state
+
+
+def _punch_geometry(run, state) -> tuple[float, int]:
+    """Block spacing a (m) and blocks under the punch: a = the rod length of a simulated
+    network, else a fifth of the punch width; the punch width from the indenter config."""
+    cfg = run["summary"].get("config", {})
+    mp = (cfg.get("model") or {}).get("params") or {}
+    if (cfg.get("model") or {}).get("kind") == "chain":      # a chain run: its own geometry
+        from spongemem.models.chain import ChainModel
+        m = ChainModel.from_params(mp)
+        return m.a, m.n_punch
+    ind = next((i for i in cfg.get("indenters", []) if i.get("name") == state["indenter"]), {})
+    width = ind.get("width") or ind.get("diameter")
+    a = (cfg.get("network") or {}).get("l")
+    if not width:
+        return (a or 1e-3), 5
+    a = a or width / 5.0
+    n = max(1, int(round(width / a)))
+    return width / (n + (n % 2 == 0)), n + (n % 2 == 0)
+
+
+def _fit_chain_multistart(depth, force, block, Ic, geometry):
+    """Chain fit (free: k, k_c, mu_f, mu_beta, k_e, u_g) from a small grid of physical starts:
+    the block's stiffness and friction shared over the punched blocks, coupling from strong to
+    weak, a densification stop at a fraction of the deepest indentation.  Best rms wins."""
+    a, n_punch = geometry
+    k = max(block.values["k"], 1e-9) / n_punch
+    mu_f = max(block.values["mu_f"], 1e-9) / n_punch
+    best = None
+    for kc in (1.0, 5.0, 25.0):
+        for mu_beta in (0.05, 0.4):
+            for ug in (0.3, 0.6, 0.9):
+                start = {"k": k, "k_c": kc * k, "mu_f": mu_f, "mu_beta": mu_beta, "k_e": k,
+                         "u_g": ug * Ic, "n_blocks": 2 * n_punch + 31, "n_punch": n_punch,
+                         "a": a}
+                try:
+                    r = fit_chain(depth, force, start, free=CHAIN_FREE)
+                except (ValueError, RuntimeError):      # a start outside mu*beta < 1 etc.
+                    continue
+                if best is None or r.rms < best.rms:
+                    best = r
+    if best is None:
+        raise InputError("model", "the chain fit failed from every start")
+    best.notes.append(f"best of a grid of starts; a = {a:.4g} m, {n_punch} blocks under the punch")
+    return best
 
 
 def write_fit(run_dir, result, depth, force, state, model: str) -> tuple[Path, Path]:

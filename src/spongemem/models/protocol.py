@@ -60,6 +60,11 @@ class ModelRunner:
         self.t += n
         self.depth = float(target)
 
+    def _mark(self, phase):
+        """One record (no indenter data) for a strain step, so readers see the erase."""
+        self.writer.record_many(indenter_series([self.t], self.gamma, -1, PHASES.index(phase),
+                                                [np.nan], [np.nan], [np.nan], len(self.names)))
+
     def run(self) -> dict:
         cycle, first, protocol = 0, None, "indent"
         try:
@@ -67,10 +72,12 @@ class ModelRunner:
                 if op.kind == "compress":
                     self.gamma = op.value
                     self._friction()
+                    self._mark("compress")
                 elif op.kind in ("release", "reset"):
                     self.gamma = 0.0
                     self.model.reset()
                     self._friction()
+                    self._mark("release")
                 elif op.kind == "friction":
                     if not hasattr(self.model, "mu"):
                         raise InputError(f"steps[{op.step}]", f"a {self.m.kind} model has no mu")
