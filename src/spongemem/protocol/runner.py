@@ -170,6 +170,8 @@ class Runner:
         self.sites: list[tuple[float, float]] = []
         self.erase_ref: dict[float, np.ndarray] = {}
         self._relax(self.cfg.solver.rtol)
+        self.pristine = self.sim.x.copy()
+        self.release_rms = math.nan
 
     def _relax(self, rtol):
         """FIRE relaxation capped at ``solver.max_iter``; unconverged ones are counted (and
@@ -286,6 +288,10 @@ class Runner:
         g0 = self.sim.gamma
         first = self.writer.records
         self._move(self._set_gamma_targets(gamma, op.mode), op, -1, phase, 0.005 * self.net.width)
+        if phase == "release":
+            self._settle()
+            # the erase test's first half: back on the floor, near the pristine network?
+            self.release_rms = float(np.sqrt(np.mean(np.sum((self.sim.x - self.pristine) ** 2, 1))))
         if phase == "compress":
             ser = self.writer.h5.f["series"]
             self.loading_curves.append((ser["gamma"][first - 1 if first else 0:],
@@ -298,7 +304,8 @@ class Runner:
                 both = np.isfinite(old) & np.isfinite(new)
                 self.writer.erase({"gamma": gamma, "I_d_old_sites": float(np.nanmean(dents)),
                                    "rms": float(np.sqrt(np.mean((new - old)[both] ** 2))),
-                                   "sites": len(self.sites)})
+                                   "sites": len(self.sites), "node_rms": self.release_rms,
+                                   "record": self.writer.records})
                 self.sites = []
             self.erase_ref.setdefault(key, new)
 

@@ -50,14 +50,19 @@ def write_report(run, figures, extra: str = "") -> Path:
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
+    from spongemem.analysis.claims import claims_markdown, evaluate
+    lines += ["", "## The paper's claims (issue 3 numbering; n/a: the run has no such cycles)", "",
+              claims_markdown(evaluate(run))]
     er = run["erase"]
     if len(er.get("gamma", [])):
         lines += ["", "## Erase checks (release, then re-compression to the same gamma)", "",
-                  "| gamma | old dents | mean dent left (mm) | RMS vs old reference (mm) |",
-                  "|---|---|---|---|"]
+                  "| gamma | old dents | mean dent left (mm) | RMS vs old reference (mm) | "
+                  "node RMS after release (mm) |", "|---|---|---|---|---|"]
         for k in range(len(er["gamma"])):
+            node = float(er["node_rms"][k]) if "node_rms" in er else None
             lines.append(f"| {er['gamma'][k]:.3f} | {int(er['sites'][k])} | "
-                         f"{_mm(float(er['I_d_old_sites'][k]))} | {_mm(float(er['rms'][k]))} |")
+                         f"{_mm(float(er['I_d_old_sites'][k]))} | {_mm(float(er['rms'][k]))} | "
+                         f"{_mm(node)} |")
     at = run.get("attrs", {})
     if "relaxations" in at:
         lines += ["", "## Solver", "",

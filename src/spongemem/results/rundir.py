@@ -83,6 +83,9 @@ def erase_columns() -> dict:
         "I_d_old_sites": c((), ("erase",), "m", "mean dent left at the old sites"),
         "rms": c((), ("erase",), "m", "RMS of new surface minus the old reference"),
         "sites": c((), ("erase",), "", "number of old dents", "i8"),
+        "node_rms": c((), ("erase",), "m", "RMS node displacement from the pristine network "
+                      "after the release (NaN: not measured)"),
+        "record": c((), ("erase",), "", "series record at which the re-compression ended", "i8"),
     }
 
 

@@ -1,0 +1,299 @@
+"""The paper's claims, checked on any run directory (simulated, reduced model or measured).
+
+:func:`evaluate` turns a loaded run (:func:`spongemem.results.rundir.load_run`) into a list of
+:class:`Claim` rows, each with what was measured, the criterion (issue 3 / the paper) and
+whether it holds; a claim whose data the run does not contain is ``n/a``.  States:
+
+- elastic: cycles at gamma <= ``ELASTIC_MAX`` with mu > 0;
+- plastic: cycles at gamma >= ``PLASTIC_MIN`` with mu > 0;
+- frictionless: cycles at gamma >= ``PLASTIC_MIN`` with rod-rod mu = 0.
+
+Lengths are compared with the mean rod length l of the network (``config.network.l``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from spongemem.results.rundir import PHASES
+
+ELASTIC_MAX, PLASTIC_MIN = 0.2, 0.4
+
+
+@dataclass
+class Claim:
+    """One checked claim: ``status`` is 'holds', 'fails' or 'n/a'."""
+
+    number: int
+    title: str
+    measured: str
+    criterion: str
+    status: str
+
+
+def _status(ok) -> str:
+    return "n/a" if ok is None else ("holds" if ok else "fails")
+
+
+def _f(v, fmt="{:.3g}") -> str:
+    return "-" if v is None or not np.isfinite(v) else fmt.format(v)
+
+
+class _Run:
+    """Column access to a loaded run's cycles and series."""
+
+    def __init__(self, run):
+        self.run, self.cyc, self.ser = run, run["cycles"], run["series"]
+        self.n = len(self.cyc.get("index", []))
+        cfg = run["summary"].get("config", {})
+        self.l = float((cfg.get("network") or {}).get("l") or math.nan)
+        x = np.asarray(run.get("x", []), float)
+        self.L0 = float(x[0] + x[-1]) if x.size > 1 else math.nan
+
+    def col(self, k):
+        return np.asarray(self.cyc[k], float) if self.n else np.zeros(0)
+
+    def ratio(self):
+        return self.col("I_d_surface") / self.col("I_c")
+
+    def state(self, which):
+        g, m = self.col("gamma"), self.col("mu")
+        if which == "elastic":
+            return (g <= ELASTIC_MAX) & (m > 0)
+        return (g >= PLASTIC_MIN) & ((m > 0) if which == "plastic" else (m == 0))
+
+    def protocol(self, name):
+        return np.array([str(p) == name for p in self.cyc.get("protocol", [])], bool)
+
+    def branch(self, c, phase):
+        """Depth (m) and F_ind (N) of cycle ``c`` on its load or unload branch."""
+        a, b = int(self.cyc["first_record"][c]), int(self.cyc["last_record"][c]) + 1
+        k = self.indenter_column(c)
+        sel = np.asarray(self.ser["phase"][a:b]) == PHASES.index(phase)
+        d, f = self.ser["depth"][a:b, k][sel], self.ser["indenter_force"][a:b, k, 1][sel]
+        ok = np.isfinite(d) & np.isfinite(f)
+        return d[ok], f[ok]
+
+    def indenter_column(self, c):
+        names = [i.get("name") for i in self.run["summary"]["config"].get("indenters", [])]
+        name = str(self.cyc["indenter"][c])
+        return names.index(name) if name in names else 0
+
+
+def _elastic(r: _Run) -> Claim:
+    sel = r.state("elastic")
+    v = r.ratio()[sel]
+    ok = bool(np.all(v <= 0.03)) if v.size else None
+    return Claim(1, "elastic state springs back", f"I_d/I_c = {', '.join(_f(x) for x in v) or '-'}",
+                 "I_d(surface)/I_c <= 0.03 in every elastic cycle", _status(ok))
+
+
+def _plastic_cycles(r: _Run):
+    sel = r.state("plastic") & r.protocol("P2")
+    if np.isfinite(r.l):
+        sel &= r.col("I_c") <= 3.0 * r.l * (1 + 1e-6)
+    return sel
+
+
+def _plastic(r: _Run) -> Claim:
+    v = r.ratio()[_plastic_cycles(r)]
+    ok = bool(np.all(v >= 0.1)) if v.size else None
+    return Claim(2, "plastic state keeps the dent", f"I_d/I_c = {', '.join(_f(x) for x in v) or '-'}",
+                 "I_d(surface)/I_c >= 0.1 in every plastic P2 cycle with I_c <= 3 l", _status(ok))
+
+
+def _frictionless(r: _Run) -> Claim:
+    rat, Ic = r.ratio(), r.col("I_c")
+    zero = np.nonzero(r.state("frictionless"))[0]
+    plastic = np.nonzero(_plastic_cycles(r))[0]
+    pairs = []
+    for c in zero:
+        same = plastic[np.isclose(Ic[plastic], Ic[c], rtol=1e-3)]
+        if same.size:
+            pairs.append((rat[c], float(np.mean(rat[same]))))
+    ok = all(v0 <= 0.03 and v0 <= 0.25 * v for v0, v in pairs) if pairs else None
+    txt = ", ".join(f"{_f(v0)} (mu > 0: {_f(v)})" for v0, v in pairs) or "-"
+    return Claim(3, "friction is the cause", f"mu = 0: I_d/I_c = {txt}",
+                 "mu = 0 gives I_d/I_c <= 0.03 and <= 1/4 of the frictional value", _status(ok))
+
+
+def _grip(r: _Run) -> Claim:
+    sel = r.state("plastic")
+    fmin = r.col("F_min")[sel]
+    ok = bool(np.nanmin(fmin) < 0) if fmin.size else None
+    return Claim(4, "frictional grip on withdrawal",
+                 f"min F_ind = {_f(np.nanmin(fmin) * 1e3) if fmin.size else '-'} mN",
+                 "the plastic return branch goes negative (F_ind < 0)", _status(ok))
+
+
+def _loading_correlation(r: _Run, c0, c1):
+    """Correlation of the fluctuations of F(I) about a smooth trend of two loading branches."""
+    (d0, f0), (d1, f1) = r.branch(c0, "load"), r.branch(c1, "load")
+    top = min(d0.max(initial=0), d1.max(initial=0))
+    n = int(min(np.sum(d0 > 0), np.sum(d1 > 0)))
+    if n < 7 or top <= 0:
+        return math.nan, n
+    grid = np.linspace(0.0, top, n)
+    a, b = (np.interp(grid, *_sorted(d, f)) for d, f in ((d0, f0), (d1, f1)))
+    w = max(5, (n // 3) | 1)
+    fa, fb = a - savgol_filter(a, w, 2), b - savgol_filter(b, w, 2)
+    if np.std(fa) == 0 or np.std(fb) == 0:
+        return math.nan, n
+    return float(np.corrcoef(fa, fb)[0, 1]), n
+
+
+def _sorted(d, f):
+    o = np.argsort(d, kind="stable")
+    return d[o], f[o]
+
+
+def _erase(r: _Run) -> Claim:
+    er = r.run.get("erase", {})
+    if not len(er.get("gamma", [])) or not r.n:
+        return Claim(5, "erase", "-", "release and re-compression erase the dent", "n/a")
+    k = 0
+    g, rec = float(er["gamma"][k]), int(er["record"][k]) if "record" in er else -1
+    node = float(er["node_rms"][k]) if "node_rms" in er else math.nan
+    first = r.col("first_record")
+    at = np.isclose(r.col("gamma"), g, atol=1e-3) & (r.col("mu") > 0)
+    before = np.nonzero(at & (first < rec))[0]
+    after = np.nonzero(at & (first >= rec))[0]
+    left = float(er["I_d_old_sites"][k])
+    dent = float(np.mean(r.col("I_d_surface")[before])) if before.size else math.nan
+    corr, npts = (_loading_correlation(r, before[0], after[0]) if before.size and after.size
+                  else (math.nan, 0))
+    l = r.l
+    # (value, limit, sense): each must hold; unmeasured (NaN) ones leave the claim n/a
+    checks = [(node, 0.05 * l, 1), (float(er["rms"][k]), 0.1 * l, 1), (left, 0.2 * dent, 1),
+              (corr, 0.9, -1)]
+    measured = [(v, lim, sg) for v, lim, sg in checks if np.isfinite(v) and np.isfinite(lim)]
+    failed = any(sg * (v - lim) > 0 for v, lim, sg in measured)
+    ok = False if failed else (True if len(measured) == len(checks) else None)
+    return Claim(5, "erase", f"node RMS {_f(node / l)} l; surface RMS {_f(er['rms'][k] / l)} l; "
+                 f"dent left {_f(100 * left / dent, '{:.0f}')} % of {_f(dent * 1e3)} mm; "
+                 f"fluctuation correlation {_f(corr, '{:.2f}')} ({npts} points)",
+                 "node RMS <= 0.05 l, surface RMS <= 0.1 l, dent left <= 20 %, correlation >= 0.9",
+                 _status(ok))
+
+
+def _dissipation(r: _Run) -> Claim:
+    sel = _plastic_cycles(r) | (r.state("plastic") & r.protocol("P2"))
+    Ic, dE = r.col("I_c")[sel], r.col("dissipated_energy")[sel]
+    ok_pts = (Ic > 0) & (dE > 0)
+    if np.unique(np.round(Ic[ok_pts], 9)).size < 2:
+        return Claim(6, "dissipation ~ I_c^alpha", "-", "1.6 <= alpha <= 2.4", "n/a")
+    alpha = float(np.polyfit(np.log(Ic[ok_pts]), np.log(dE[ok_pts]), 1)[0])
+    return Claim(6, "dissipation ~ I_c^alpha", f"alpha = {alpha:.2f} ({ok_pts.sum()} cycles)",
+                 "1.6 <= alpha <= 2.4 in the plastic state", _status(1.6 <= alpha <= 2.4))
+
+
+def _localisation(r: _Run) -> Claim:
+    D, dD = r.col("D"), r.col("D_err")
+    out = []
+    for which in ("elastic", "plastic"):
+        s = r.state(which) & np.isfinite(D)
+        if not s.any():
+            out.append((math.nan, math.nan, math.nan))
+            continue
+        free = _free_surface(r, s)
+        out.append((float(np.mean(D[s])), float(np.sqrt(np.sum(dD[s] ** 2)) / s.sum()),
+                    float(np.min(free / D[s]))))
+    (De, ee, fe), (Dp, ep, fp) = out
+    ok = None if not np.isfinite(De + Dp) else bool(Dp < De and min(fe, fp) >= 5.0)
+    return Claim(7, "plastic dent more localised",
+                 f"D elastic {_f(De * 1e3)} +- {_f(ee * 1e3, '{:.2g}')} mm, plastic "
+                 f"{_f(Dp * 1e3)} +- {_f(ep * 1e3, '{:.2g}')} mm; free surface >= "
+                 f"{_f(min(fe, fp), '{:.1f}')} D", "D(plastic) < D(elastic), with >= 5 D of free "
+                 "surface on each side", _status(ok))
+
+
+def _free_surface(r: _Run, sel):
+    """Free surface (m) between the indenter's edge and the nearer plate, per cycle."""
+    g, x, hw = r.col("gamma")[sel], r.col("x")[sel], r.col("half_width")[sel]
+    left, right = 0.5 * g * r.L0, r.L0 * (1 - 0.5 * g)
+    return np.minimum(x - hw - left, right - x - hw)
+
+
+def compression_slopes(gamma, sigma, gamma_c, gamma_d):
+    """Initial modulus, plateau slope and densification slope (Pa) of a loading curve."""
+    g, s = np.asarray(gamma, float), np.asarray(sigma, float)
+    o = np.argsort(g, kind="stable")
+    g, s = g[o], s[o]
+    lin = (g > 0) & (g <= gamma_c)
+    E0 = float(np.sum(g[lin] * s[lin]) / np.sum(g[lin] ** 2)) if lin.sum() >= 2 else math.nan
+    top = gamma_d if gamma_d is not None else g.max()
+    pl = (g >= gamma_c) & (g <= top)
+    E1 = float(np.polyfit(g[pl], s[pl], 1)[0]) if pl.sum() >= 3 else math.nan
+    dn = g >= top
+    E2 = float(np.polyfit(g[dn], s[dn], 1)[0]) if gamma_d is not None and dn.sum() >= 3 else math.nan
+    return E0, E1, E2
+
+
+def _compression(r: _Run) -> Claim:
+    ser = r.ser
+    comp = r.run["summary"].get("compression") or {}
+    gc, gd = comp.get("gamma_c"), comp.get("densification_gamma")
+    ph = np.asarray(ser.get("phase", []))
+    sel = ph == PHASES.index("compress")
+    if gc is None or sel.sum() < 6:
+        return Claim(8, "compression: linear, plateau, densification", "-",
+                     "plateau slope <= 1/5 of the initial one, then stiffening", "n/a")
+    # the deepest compression that starts from gamma = 0 (the erased sample)
+    idx = np.nonzero(sel)[0]
+    segs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
+    g = np.asarray(ser["gamma"], float)
+    segs = [q for q in segs if g[max(q[0] - 1, 0)] < 0.01] or segs
+    seg = max(segs, key=lambda q: g[q].max())
+    E0, E1, E2 = compression_slopes(ser["gamma"][seg], ser["sigma_plate"][seg], gc, gd)
+    ok = None if not np.isfinite(E0 + E1) else bool(E1 <= 0.2 * E0 and (E2 > E1 if np.isfinite(E2)
+                                                                         else False))
+    return Claim(8, "compression: linear, plateau, densification",
+                 f"gamma_c {gc:.3f}; slopes {_f(E0)} / {_f(E1)} / {_f(E2)} Pa (ratio "
+                 f"{_f(E0 / E1 if E1 else math.nan, '{:.1f}')})",
+                 "plateau slope <= 1/5 of the initial one, then stiffening", _status(ok))
+
+
+def _return_point(r: _Run) -> Claim:
+    """Each P2 cycle loads below the previous loading curve up to the previous I_c and meets
+    it there within 10 %."""
+    p2 = np.nonzero(r.protocol("P2") & r.state("plastic"))[0]
+    errs, below = [], True
+    for a, b in zip(p2[:-1], p2[1:]):
+        if not (np.isclose(r.col("gamma")[a], r.col("gamma")[b], atol=1e-3)
+                and r.col("I_c")[b] > r.col("I_c")[a] and r.col("mu")[a] == r.col("mu")[b]):
+            continue
+        (d0, f0), (d1, f1) = (_sorted(*r.branch(c, "load")) for c in (a, b))
+        Ip = float(r.col("I_c")[a])
+        if d1.size < 2 or d0.size < 2:
+            continue
+        F_prev = float(np.interp(Ip, d0, f0))
+        F_here = float(np.interp(Ip, d1, f1))
+        errs.append(abs(F_here - F_prev) / F_prev if F_prev > 0 else math.nan)
+        inside = d1 < Ip
+        below &= bool(np.all(f1[inside] <= 1.1 * np.interp(d1[inside], d0, f0) + 0.02 * F_prev))
+    if not errs:
+        return Claim(9, "return-point memory in P2", "-", "", "n/a")
+    worst = float(np.nanmax(errs))
+    return Claim(9, "return-point memory in P2",
+                 f"joins the previous loading curve at I_c^(n-1) within {100 * worst:.0f} %; "
+                 f"{'stays' if below else 'does not stay'} below it before",
+                 "below the envelope until I_c^(n-1), then joins it within 10 %",
+                 _status(below and worst <= 0.1))
+
+
+def evaluate(run) -> list[Claim]:
+    """Check the paper's claims (issue 3 numbering) on a loaded run."""
+    r = _Run(run)
+    return [f(r) for f in (_elastic, _plastic, _frictionless, _grip, _erase, _dissipation,
+                           _localisation, _compression, _return_point)]
+
+
+def claims_markdown(claims: list[Claim]) -> str:
+    """A Markdown table of the claims."""
+    rows = ["| # | claim | measured | criterion | status |", "|---|---|---|---|---|"]
+    rows += [f"| {c.number} | {c.title} | {c.measured} | {c.criterion} | **{c.status}** |"
+             for c in claims]
+    return "\n".join(rows)

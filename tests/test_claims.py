@@ -1,0 +1,47 @@
+"""The claims checker (analysis.claims) on reduced-model runs whose answers are known."""
+import pytest
+
+from spongemem.analysis.claims import compression_slopes, evaluate
+from spongemem.protocol import parse_config, run_config
+from spongemem.results.rundir import load_run
+
+P2 = {"type": "p2", "I_c": [0.5e-3, 1e-3, 1.5e-3]}
+
+
+def _claims(tmp_path, kind, params):
+    cfg = parse_config({"model": {"kind": kind, "params": params, "step": 2e-5},
+                        "steps": [{"type": "compress", "gamma": 0.05}, P2, {"type": "release"},
+                                  {"type": "compress", "gamma": 0.6}, P2,
+                                  {"type": "friction", "mu": 0.0}, {"type": "release"},
+                                  {"type": "compress", "gamma": 0.6}, P2]})
+    run_config(cfg, tmp_path / kind)
+    return {c.number: c for c in evaluate(load_run(tmp_path / kind))}
+
+
+def test_chain_run_meets_the_memory_claims(tmp_path):
+    """The block chain with an elastic ground spring: no friction below gamma_c or with mu = 0
+    (no dent), a dent that scales with I_c above it, exact return-point memory."""
+    c = _claims(tmp_path, "chain", {"k": 5.0, "k_c": 60.0, "mu": 0.5, "f_plate": 0.0,
+                                    "beta": 1.0, "k_e": 2.0})
+    assert [c[n].status for n in (1, 2, 3, 9)] == ["holds"] * 4
+    assert c[5].status == c[7].status == c[8].status == "n/a"     # no erase, profile, plates
+
+
+def test_single_block_fails_the_growing_memory_claims(tmp_path):
+    """The paper's block saturates: x_d = mu f / k for every I_c, so I_d/I_c falls below 0.1
+    and the loop area grows only linearly (alpha = 1)."""
+    c = _claims(tmp_path, "block", {"k": 80.0, "mu": 0.5, "f_plate": 0.01})
+    assert c[1].status == c[3].status == "holds"
+    assert c[2].status == "fails" and c[6].status == "fails"
+    assert "alpha = 1.00" in c[6].measured
+
+
+def test_compression_slopes_of_a_three_line_curve():
+    import numpy as np
+    g = np.linspace(0, 0.8, 161)
+    s = np.where(g < 0.1, 1e5 * g, 1e4 + 1e4 * (g - 0.1))
+    s = np.where(g > 0.5, s + 2e5 * (g - 0.5), s)
+    E0, E1, E2 = compression_slopes(g, s, 0.1, 0.5)
+    assert E0 == pytest.approx(1e5, rel=1e-9)
+    assert E1 == pytest.approx(1e4, rel=1e-9)
+    assert E2 == pytest.approx(2.1e5, rel=1e-9)
