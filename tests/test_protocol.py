@@ -85,3 +85,27 @@ def test_snapshots_carry_contact_state_and_tension(tmp_path):
     assert set(np.unique(st)) <= {0, 1, 2} and (st > 0).any()
     assert np.isfinite(m.cell_data["tension"][0]).all()
     assert (tmp_path / "snapshots" / "snapshots.pvd").read_text().count("<DataSet") == 2
+
+
+def test_held_indentation_relaxes_with_kelvin_voigt(tmp_path):
+    """Rods with tau = 1 ms indented at a finite rate and held (no settle): the indenter force
+    relaxes monotonically (paper SI fig. 3b) from its loading value towards the static
+    equilibrium force, which it does not pass; implicit viscosity at the elastic step."""
+    L, tau = 5e-4, 1e-3
+    cfg = parse_config({
+        "name": "hold", "network": {"kind": "honeycomb", "nx": 4, "ny": 3, "l": L, "r": 5e-5,
+                                    "segments": 2, "seed": 1},
+        "material": {"tau": tau}, "indenters": [{"shape": "flat", "width": 2 * L}],
+        "solver": {"inertial_number": 0.05, "settle": False}, "output": {"snapshots": False},
+        "steps": [{"type": "compress", "gamma": 0.2}, {"type": "indent", "depth": L},
+                  {"type": "hold", "time": 3 * tau}]})
+    r = Runner(cfg, tmp_path / "h")
+    r.run()
+    assert r.sim.viscosity == "implicit" and r.sim.kv_stats[1] == 0
+    ser = load_run(tmp_path / "h")["series"]
+    F = ser["indenter_force"][:, 0, 1][np.asarray(ser["phase"]) == 5]
+    assert len(F) > 20 and np.all(np.diff(F) <= 1e-6 * F[0])
+    assert np.ptp(F) > 0.05 * F[0]                       # it does relax, by more than 5 %
+    assert r.sim.relax(1e-6).converged
+    F_static = r.sim.indenters[0].force[1]
+    assert 0 < F_static < F[-1]

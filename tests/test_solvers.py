@@ -13,7 +13,8 @@ def test_kelvin_voigt_stretch_force(tau):
     """A rod pulled at constant rate v carries EA/L (dL + tau v) (Kelvin-Voigt), not more."""
     L, r, E = 1e-3, 5e-5, 1e6
     net = sm.single_rod(L, r=r, segments=4, material=sm.Material(E=E, tau=tau), y=1e-3)
-    sim = Simulation(net, floor=None, plates=False, gravity=0.0, damping=0.0)
+    sim = Simulation(net, floor=None, plates=False, gravity=0.0, damping=0.0,
+                     viscosity="explicit")     # the dashpot force is then in sim.f
     n = net.n_nodes
     vel = 0.05                                    # m/s
     sim.fix([0])
@@ -51,3 +52,46 @@ def test_mass_scaling_reports_inertial_number():
     assert b.dt == pytest.approx(10 * a.dt, rel=1e-9)
     assert b.inertial_number(1.0) == pytest.approx(10 * a.inertial_number(1.0), rel=1e-9)
     assert a.inertial_number(1.0) < 1e-3       # 1/s loading of 0.5 mm struts is quasi-static
+
+
+def _stretched_rod(tau, viscosity):
+    L, r, E = 1e-3, 5e-5, 1e6
+    net = sm.single_rod(L, r=r, segments=4, material=sm.Material(E=E, tau=tau), y=1e-3)
+    sim = Simulation(net, floor=None, plates=False, gravity=0.0, damping=0.0, viscosity=viscosity)
+    sim.fix([0])
+    x0 = net.nodes.copy()
+    sim.x[:, 0] = x0[0, 0] + (x0[:, 0] - x0[0, 0]) * 1.01       # 1 % uniform stretch, at rest
+    sim._evaluate(0.0)
+    return sim, x0, 0.01 * L
+
+
+def test_implicit_kelvin_voigt_creeps_back_as_exp_minus_t_over_tau():
+    """A stretched rod with tau = 2 ms far above its elastic period is overdamped: released, its
+    extension decays as exp(-t / tau) (every mode of a Kelvin-Voigt rod with one tau has the
+    slow rate 1 / tau). The implicit scheme runs at the elastic step, thousands of times the
+    explicit one, and books all the elastic energy as viscous dissipation."""
+    tau = 2e-3
+    sim, x0, d0 = _stretched_rod(tau, "implicit")
+    explicit = Simulation(sim.network, floor=None, plates=False, gravity=0.0, viscosity="explicit")
+    assert sim.viscosity == "implicit" and sim.dt > 1000 * explicit.dt
+    e0 = sim.energies()["stretch"]
+    for t_end in (0.5 * tau, tau):
+        sim.run(int(round((t_end - sim.time) / sim.dt)))
+        d = sim.x[-1, 0] - x0[-1, 0]
+        assert d / d0 == pytest.approx(math.exp(-sim.time / tau), rel=0.01)
+    e = sim.energies()
+    assert e["stretch"] + e["kinetic"] + e["dissipated_viscous"] == pytest.approx(e0, rel=1e-3)
+
+
+def test_implicit_and_explicit_kelvin_voigt_agree():
+    """Where the explicit step is affordable (tau = 20 us, underdamped), both schemes follow
+    the same damped ringing of the released rod."""
+    out = []
+    for mode in ("explicit", "implicit"):
+        sim, x0, d0 = _stretched_rod(2e-5, mode)
+        trace = []
+        for t in np.linspace(1e-5, 6e-5, 6):
+            sim.run(int(round((t - sim.time) / sim.dt)))
+            trace.append((sim.x[-1, 0] - x0[-1, 0]) / d0)
+        out.append(np.array(trace))
+    assert np.max(np.abs(out[0] - out[1])) < 0.02

@@ -16,6 +16,7 @@ from spongemem.engine.kernels import (BODY0, D_FRIC, E_BEND, E_CN, E_CT, E_GRAV,
                                       N_STICK, compute_forces, reduce_stats)
 from spongemem.engine.model import build_model, stable_dt
 from spongemem.engine.neighbors import NeighborList
+from spongemem.engine.viscous import euler_kv_block
 from spongemem.network import Network
 
 
@@ -54,6 +55,11 @@ class Simulation:
     threads : int, optional
         Number of threads (default: numba's); networks of fewer than ``NODES_PER_CHUNK``
         nodes per thread use fewer. Results are reproducible for a given thread count.
+    viscosity : {"auto", "explicit", "implicit"}
+        How Kelvin-Voigt dashpots are integrated: ``explicit`` inside the force pass (the step
+        shrinks to about 1 / (omega^2 tau)), ``implicit`` element by element after each step at
+        the elastic step (:mod:`spongemem.engine.viscous`). ``auto`` (default) takes implicit
+        when the explicit step would be less than half the elastic one.
 
     Examples
     --------
@@ -70,11 +76,13 @@ class Simulation:
                  floor: Floor | None | bool = True, plates=True, indenters=(),
                  gravity: float = 9.81, mass_scale: float = 1.0, damping: float = 0.0,
                  dt: float | None = None, safety: float = 0.5, skin: float | None = None,
-                 threads: int | None = None):
+                 threads: int | None = None, viscosity: str = "auto"):
         require(math.isfinite(gravity) and gravity >= 0, "gravity", f"must be >= 0 m/s^2, got {gravity}")
         require(math.isfinite(mass_scale) and mass_scale >= 1.0, "mass_scale", f"must be >= 1, got {mass_scale}")
         require(math.isfinite(damping) and damping >= 0, "damping", f"must be >= 0 1/s, got {damping}")
         require(0 < safety <= 1, "safety", f"must be in (0, 1], got {safety}")
+        require(viscosity in ("auto", "explicit", "implicit"), "viscosity",
+                f"must be 'auto', 'explicit' or 'implicit', got {viscosity!r}")
         self.network = network
         self.contact = contact or Contact()
         self.model = md = build_model(network)
@@ -96,12 +104,17 @@ class Simulation:
         b = network.thickness
         c = self.contact
         self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard])
-        self.dt = float(dt) if dt is not None else stable_dt(md, self.m, c.stiffness * b, c.damping,
-                                                              safety)
+        dt_el = stable_dt(md, self.m, c.stiffness * b, c.damping, safety, viscous=False)
+        dt_kv = stable_dt(md, self.m, c.stiffness * b, c.damping, safety)
+        has_kv = bool(np.any(md.seg_c > 0) or np.any(md.h_c > 0))
+        self.viscosity = ("explicit" if not has_kv else
+                          ("implicit" if dt_kv < 0.5 * dt_el else "explicit")
+                          if viscosity == "auto" else viscosity)
+        self.dt = float(dt) if dt is not None else (dt_el if self.viscosity == "implicit"
+                                                     else dt_kv)
         require(self.dt > 0, "dt", f"must be > 0 s, got {self.dt}")
         # FIRE relaxes without Kelvin-Voigt viscosity, so its step is the elastic one
-        self.dt_static = min(stable_dt(md, self.m, c.stiffness * b, c.damping, safety,
-                                       viscous=False), 10 * self.dt) if dt is None else self.dt
+        self.dt_static = min(dt_el, 10 * self.dt) if dt is None else self.dt
         self.threads = int(threads or numba.get_num_threads())
         require(1 <= self.threads <= numba.config.NUMBA_NUM_THREADS, "threads",
                 f"must be in [1, {numba.config.NUMBA_NUM_THREADS}], got {self.threads}")
@@ -126,6 +139,7 @@ class Simulation:
         self._packed = {}
         self._static = False
         self.acc = np.zeros(3)    # friction dissipation, viscous dissipation, work of bodies (J)
+        self.kv_stats = np.zeros(2)   # implicit viscosity: CG iterations, unconverged solves
         # work chunks (one per thread); small networks run serially, where a parallel pass
         # would cost more in thread start-up than it saves
         self.chunks = max(1, min(self.threads, N // self.NODES_PER_CHUNK))
@@ -179,8 +193,8 @@ class Simulation:
         md, nl = self.model, self.neighbors
         # a relaxation seeks the static equilibrium, which Kelvin-Voigt viscosity does not
         # change: it runs without it (with tau >> dt it would make FIRE crawl)
-        seg_c, h_c = (np.zeros_like(md.seg_c), np.zeros_like(md.h_c)) if self._static \
-            else (md.seg_c, md.h_c)
+        seg_c, h_c = (np.zeros_like(md.seg_c), np.zeros_like(md.h_c)) \
+            if self._static or self.viscosity == "implicit" else (md.seg_c, md.h_c)
         return (self.fbuf, self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
                 self.damping, md.seg, md.seg_l0, md.seg_k, seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
@@ -235,6 +249,11 @@ class Simulation:
             self.steps += done
 
     def _verlet(self, n, x, xp, v, f, free, *args):
+        if self.viscosity == "implicit":
+            return euler_kv_block(n, self.dt, self.model.seg_c, self.model.h_c, self.kv_stats,
+                                  x, xp, v, f,
+                                   free, self.vpres, self.neighbors.x_build, 0.5 * self.skin,
+                                   self.acc, *args)
         return ig.verlet_block(n, self.dt, x, xp, v, f, free, self.vpres,
                                self.neighbors.x_build, 0.5 * self.skin, self.acc, *args)
 

@@ -111,6 +111,9 @@ class SolverConfig(_Strict):
     depth_increment: Pos | None = None
     gravity: float = Field(9.81, ge=0, le=1e4)
     threads: int | None = Field(None, ge=1, le=256)
+    viscosity: Literal["auto", "explicit", "implicit"] = Field(
+        "auto", description="Kelvin-Voigt integration (material.tau > 0): implicit runs at the "
+        "elastic step; auto picks it when the explicit step would be less than half of that")
 
 
 class OutputConfig(_Strict):
@@ -365,6 +368,8 @@ diameter = 1e-3         # m
 [solver]
 mode = "rate"           # "rate" (explicit dynamics) or "quasistatic" (jump + relax)
 inertial_number = 0.02  # loading rate x rod bending period; << 1 is quasi-static
+# settle = false        # keep the viscous (tau > 0) state after moves, e.g. before a "hold"
+# viscosity = "auto"    # Kelvin-Voigt: "implicit" (elastic step), "explicit" or "auto"
 
 # [model]               # run a reduced model instead of the network (same steps, files)
 # kind = "block"        # "block", "chain" or "preisach"

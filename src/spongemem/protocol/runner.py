@@ -164,7 +164,7 @@ class Runner:
         self.sim = Simulation(self.net, contact=contact, floor=Floor(mu=fm),
                               plates=(Plate(0.0, "left", mu=pm), Plate(self.net.width, "right", mu=pm)),
                               indenters=inds, gravity=cfg.solver.gravity, damping=damping,
-                              threads=cfg.solver.threads)
+                              threads=cfg.solver.threads, viscosity=cfg.solver.viscosity)
         self.zero: dict[str, float] = {}
         self.reference = None
         self.sites: list[tuple[float, float]] = []

@@ -1,0 +1,75 @@
+"""Frictional grip study (issue 3, claim 4): the minimum return force on withdrawal over a small
+grid of strain, indenter friction, indenter radius and withdrawal speed, in the plastic state.
+
+The paper's return branch goes negative (the sponge grips the rod indenter). A 2D capsule
+prototype found no grip anywhere in this grid. Run::
+
+    python studies/grip_study.py [--out DIR]
+
+It prints the machine and sizes, one line per point and writes ``grip_study.md`` (a Markdown
+table, SI units) into DIR (default ``studies/results``). Each point: a 10 x 4 honeycomb
+(l = 0.5 mm, r/l = 0.16), compressed to gamma, one cycle with a round indenter of radius R to
+I_c = min(4 R, 3 l); rod-rod, plate and floor mu = 0.5.
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import os
+from pathlib import Path
+import platform
+import shutil
+import tempfile
+import time
+
+from spongemem.protocol import parse_config, run_config
+
+L = 5e-4
+
+
+def point(gamma, mu_ind, radius, speed, work):
+    I_c = min(4 * radius, 3 * L)
+    cfg = parse_config({
+        "name": "grip", "network": {"kind": "honeycomb", "nx": 10, "ny": 4, "l": L, "r": 0.16 * L,
+                                    "segments": 4, "perturbation": 0.05, "seed": 1},
+        "contact": {"mu": 0.5},
+        "indenters": [{"shape": "round", "diameter": 2 * radius, "mu": mu_ind}],
+        "solver": {"inertial_number": speed, "max_iter": 10_000},
+        "output": {"samples_per_rod": 4, "snapshots": False},
+        "steps": [{"type": "compress", "gamma": gamma}, {"type": "indent", "depth": I_c},
+                  {"type": "withdraw"}]})
+    s = run_config(cfg, work)
+    c = s["cycles"][0]
+    return I_c, c["F_min"], c["F_max"], c["I_d_surface"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    grid = list(itertools.product((0.6, 0.8), (0.5, 2.0), (0.75 * L, 1.5 * L), (0.05,)))
+    grid += [(0.6, 2.0, 1.5 * L, 0.01)]            # the slower withdrawal at the grippiest point
+    head = (f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
+            f"10 x 4 honeycomb, l = {L} m, r/l = 0.16, {len(grid)} points")
+    print(head, flush=True)
+    rows = ["| gamma | indenter mu | R (mm) | I_n | I_c (mm) | F_min (mN) | F_max (mN) | "
+            "I_d surface (mm) |", "|---|---|---|---|---|---|---|---|"]
+    t0 = time.time()
+    for g, mu, R, sp in grid:
+        with tempfile.TemporaryDirectory() as tmp:
+            I_c, fmin, fmax, ids = point(g, mu, R, sp, Path(tmp) / "run")
+        line = (f"| {g:.2f} | {mu:g} | {R * 1e3:.3f} | {sp:g} | {I_c * 1e3:.3f} | "
+                f"{fmin * 1e3:.4g} | {fmax * 1e3:.4g} | {ids * 1e3:.3f} |")
+        print(line, f"({time.time() - t0:.0f} s)", flush=True)
+        rows.append(line)
+    grip = any(float(r.split("|")[6]) < 0 for r in rows[2:])
+    text = "\n".join([f"# Frictional grip study (`python studies/grip_study.py`)", "", head, "",
+                      *rows, "", "Grip (F_min < 0) found." if grip else
+                      "No grip: the return force never goes negative anywhere in this grid."])
+    (args.out / "grip_study.md").write_text(text + "\n")
+    print(f"wrote {args.out / 'grip_study.md'}")
+
+
+if __name__ == "__main__":
+    main()
