@@ -51,13 +51,15 @@ def check_out(out, replace: bool = False) -> Path:
     return out
 
 
-def write_run(an: Analysis, rec: RigRecord, cfg: RigConfig, out, replace: bool = False) -> Path:
-    """Write the run directory ``out`` from an :class:`Analysis`; returns its path."""
+def write_run(an: Analysis, rec: RigRecord, cfg: RigConfig, out, replace: bool = False,
+              extra: dict | None = None) -> Path:
+    """Write the run directory ``out`` from an :class:`Analysis`; returns its path.
+    ``extra`` (JSON-able) is added to the embedded config (e.g. the rig run's own config)."""
     out = check_out(out, replace)
     tmp = out.parent / f".{out.name}.partial-{os.getpid()}"
     if tmp.exists():
         shutil.rmtree(tmp)
-    config = run_config(rec, cfg, an)
+    config = {**run_config(rec, cfg, an), **(extra or {})}
     try:
         w = RunWriter(tmp, config, [INDENTER], np.array([np.nan]),
                       attrs={"measured": "rig", "indenter_position": "vertical stage coordinate"
