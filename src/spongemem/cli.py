@@ -1,4 +1,4 @@
-"""Command line: ``spongemem demo | run | analyse | plot | init``.
+"""Command line: ``spongemem demo | run | analyse | plot | init | fit | rig (run | check | init)``.
 
 Exit codes (CONVENTIONS): 0 success, 2 bad input (one line naming the field, no traceback),
 1 internal or physical failure, 130 interrupted (everything finished is kept on disk).
@@ -60,7 +60,7 @@ def _execute(cfg, out: Path, title: str):
     _plot(out, con)
 
 
-def _plot(out: Path, con=None):
+def _plot(out: Path, con=None, extra: str = ""):
     from rich.console import Console
     from rich.table import Table
 
@@ -71,7 +71,7 @@ def _plot(out: Path, con=None):
     con = con or Console()
     run = load_run(out)
     figs = plot_run(run)
-    rep = write_report(run, figs)
+    rep = write_report(run, figs, extra)
     # the console gets the columns that decide the paper's claims; report.md has them all
     keep = [HEADER.index(h) for h in ("cycle", "protocol", "gamma", "mu", "I_c (mm)",
                                        "I_d force (mm)", "I_d surface (mm)", "I_d/I_c", "dE (nJ)",
@@ -195,6 +195,96 @@ def fit(run_dir: Path = typer.Argument(..., help="A run directory (simulated or 
     typer.echo(f"{state['cycles']} cycles at gamma = {state['gamma']:.3f}, mu = {state['mu']:g}")
     typer.echo(res.summary())
     typer.echo(f"wrote {jp} and {pp}")
+
+
+rig_app = typer.Typer(no_args_is_help=True, help="The bench of the paper (section 2): the same "
+                      "protocol steps on motorized stages and two Keithley 2010 multimeters.")
+app.add_typer(rig_app, name="rig")
+
+
+@rig_app.command("run")
+def rig_run(config: Path = typer.Argument(..., help="Rig config TOML (see `spongemem rig init`)."),
+            out: Path = typer.Option(..., "--out", help="Run directory to write (must not exist)."),
+            force: bool = typer.Option(False, "--force", help="Replace an existing run directory OUT.")):
+    """Run the protocol steps of CONFIG on the bench, streaming every sample to
+    OUT/rig_record.csv, then analyse it into OUT as `spongemem analyse` does. On a limit breach,
+    an instrument error, a timeout or Ctrl-C the plates stop, the indenter retracts and what was
+    measured is kept (exit 1, or 130 for Ctrl-C)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from spongemem.rig import load_rig_config, run_rig
+    from spongemem.rig.instruments import InstrumentError
+
+    try:
+        cfg = load_rig_config(config)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    con = Console()
+    try:
+        with Progress(TextColumn("[bold]{task.description:<18}"), BarColumn(),
+                      TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
+                      console=con, transient=False) as prog:
+            task = prog.add_task(cfg.name, total=1.0)
+            res = run_rig(cfg, out, force=force, progress=lambda f, text: prog.update(
+                task, completed=f, description=text))
+    except InputError as exc:
+        _fail(f"{exc} (nothing moved)", 2)
+    except InstrumentError as exc:
+        _fail(f"instrument error: {exc} (nothing moved)", 1)
+    except KeyboardInterrupt:
+        _fail("interrupted before the run started (nothing moved)", 130)
+    if res.analysis is not None:
+        _plot(out, con, extra="" if res.fault is None else f"**Run stopped early:** {res.fault}")
+    else:
+        con.print(f"not analysed: {res.analysis_error}")
+    if res.fault is not None:
+        _fail(res.message(), res.code)
+    if res.analysis is None and any(c.type in ("indent", "p1", "p2") for c in cfg.protocol.steps):
+        _fail(f"the run completed but its record could not be analysed ({res.analysis_error}); "
+              f"{res.samples} samples kept in {res.record}", 1)
+    con.print(res.message())
+
+
+@rig_app.command("check")
+def rig_check(config: Path = typer.Argument(..., help="Rig config TOML.")):
+    """Talk to each instrument of CONFIG - identify it, take one reading of each multimeter,
+    read each stage's position - and print what was found. Nothing is moved."""
+    from spongemem.rig import load_rig_config
+    from spongemem.rig.bench import check_bench, open_bench
+    from spongemem.rig.instruments import InstrumentError
+
+    try:
+        cfg = load_rig_config(config)
+        bench = open_bench(cfg)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    except InstrumentError as exc:
+        _fail(f"instrument error: {exc}", 1)
+    try:
+        rows = check_bench(cfg, bench)
+    finally:
+        bench.close()
+    for r in rows:
+        found = f"{r.get('identity', '?')}: {r['text']}" if r["ok"] else f"FAILED: {r['error']}"
+        typer.echo(f"{r['kind']:<10} {r['name']:<8} {r['address']:<22} {found}")
+    typer.echo(f"{cfg.backend} bench; nothing was moved")
+    bad = [f"{r['name']} {r['kind']}" for r in rows if not r["ok"]]
+    if bad:
+        _fail(f"{len(bad)} instrument(s) did not answer properly: {', '.join(bad)}", 1)
+
+
+@rig_app.command("init")
+def rig_init(path: Path = typer.Argument(Path("rig.toml"), help="Where to write the example."),
+             force: bool = typer.Option(False, help="Overwrite an existing file.")):
+    """Write a commented example rig config: a simulated bench (no hardware needed), with the
+    settings to change for the real one."""
+    from spongemem.rig.config import EXAMPLE
+
+    if path.exists() and not force:
+        _fail(f"path: {path} exists (use --force to overwrite)", 2)
+    path.write_text(EXAMPLE)
+    typer.echo(f"wrote {path}; try: spongemem rig check {path} && spongemem rig run {path} --out rig-run")
 
 
 def main():
