@@ -179,6 +179,9 @@ def p2_run(tmp_path_factory):
     cfg = config(P2_STEPS)
     bench = open_bench(cfg)
     res = run_rig(cfg, out, bench=bench)
+    # the run set each multimeter's DC range (the pyvisa-sim model keeps it)
+    ranges = {k: m.inst.ask(":SENS:VOLT:RANG?").strip() for k, m in bench.meters.items()}
+    assert ranges == {"indenter": "1", "plate": "10"}
     bench.close()
     return cfg, bench, res, out
 
@@ -193,7 +196,8 @@ def test_p2_runs_end_to_end(p2_run):
     step = cfg.motion.indent_speed * cfg.motion.sample_interval
     z0 = s["config"]["analysis"]["contact"]["z0"]
     assert cfg.simulation.surface - step - 1e-9 <= z0 <= cfg.simulation.surface
-    for c, Ic in zip(s["cycles"], P2):     # commanded from the rig's zero, measured from the analysis'
+    # commanded from the rig's zero, measured from the analysis'
+    for c, Ic in zip(s["cycles"], P2):
         assert abs(c["I_c"] - Ic) <= 2 * step + 1e-9 and c["F_max"] > 0 and c["F_min"] < 0
         assert 0 < c["I_d_force"] < c["I_c"]
     rec = read_record(res.record, cfg.calibration.columns)
@@ -233,6 +237,29 @@ def test_analyse_reads_the_rig_record(p2_run, tmp_path):
     b = json.loads((out / "summary.json").read_text())["cycles"]
     assert [c["I_c"] for c in a] == [c["I_c"] for c in b]
     assert [c["dissipated_energy"] for c in a] == [c["dissipated_energy"] for c in b]
+
+
+def test_two_strains_are_analysed_per_compression(tmp_path):
+    """P2 at gamma = 0.3, then (no release) P2 at 0.6: the record is cut where the plate moves
+    and each part gets its own depth zero."""
+    cfg = config([{"type": "compress", "gamma": 0.3}, {"type": "p2", "I_c": [1e-3, 2e-3]},
+                  {"type": "compress", "gamma": 0.6}, {"type": "p2", "I_c": [1e-3, 2e-3]}],
+                 simulation={"bulge": 0.02})          # the surface rises 1.2 mm at gamma 0.6
+    res = run_rig(cfg, tmp_path / "run")
+    assert res.code == 0, res.message()
+    cyc = json.loads((tmp_path / "run" / "summary.json").read_text())["cycles"]
+    assert [round(c["gamma"], 6) for c in cyc] == [0.3, 0.3, 0.6, 0.6]
+    assert [c["protocol"] for c in cyc] == ["P2"] * 4
+    pieces = res.analysis.info["pieces"]
+    z0 = [p["contact"]["z0"] for p in pieces if p["analysed"]]
+    step = cfg.motion.indent_speed * cfg.motion.sample_interval
+    surface = cfg.simulation.surface + 0.02 * 0.3 * 0.1
+    assert surface - step - 1e-9 <= z0[0] <= surface
+    # at 0.6 the surface rose by 0.6 mm but keeps the dent of the first P2 (no erase): the
+    # analysis' zero is again the rig's first contact there (its threshold is lower: earlier)
+    rig = [z["z0"] for z in res.zeros]
+    assert rig[1] - rig[0] == pytest.approx(z0[1] - z0[0], abs=2 * step)
+    assert all(r - 1e-9 <= z <= r + 3 * step for r, z in zip(rig, z0)), (rig, z0)
 
 
 # ------------------------------------------------------------------ faults
@@ -306,6 +333,23 @@ def test_cli_limit_breach_and_ctrl_c(tmp_path, monkeypatch):
     assert len(read_record(tmp_path / "int" / "rig_record.csv").time) == info["samples"]
 
 
+def test_check_reports_an_instrument_that_does_not_answer(tmp_path):
+    """The hardware path (addresses opened through pyvisa, here the @sim models) with the plate
+    multimeter at the silent address: check names it and exits 1, having moved nothing."""
+    text = EXAMPLE.replace('backend = "simulated"', 'backend = "hardware"')
+    text = text.replace('address = "GPIB0::16::INSTR"',
+                        f'address = "GPIB0::16::INSTR"\nvisa_library = "{sim_library()}"')
+    text = text.replace('address = "GPIB0::17::INSTR"', 'address = "GPIB0::30::INSTR"\n'
+                        f'visa_library = "{sim_library()}"\ntimeout = 0.05')
+    (tmp_path / "hw.toml").write_text(text)
+    r = CliRunner().invoke(app, ["rig", "check", str(tmp_path / "hw.toml")])
+    assert r.exit_code == 1, r.output
+    lines = r.output.splitlines()
+    assert "MODEL 2010" in lines[0]
+    assert "FAILED" in lines[1] and "plate multimeter (GPIB0::30::INSTR)" in lines[1]
+    assert lines[-1].startswith("error: 1 instrument(s)") and "plate multimeter" in lines[-1]
+
+
 def test_travel_limit_checked_before_anything_moves(tmp_path):
     cfg = config([{"type": "compress", "gamma": 0.85}])      # plate to 85 mm > 80 mm
     bench = open_bench(cfg)
@@ -325,7 +369,8 @@ def test_cli_init_check_and_p1_run(tmp_path, monkeypatch):
     opened = []
     import spongemem.rig.bench as bench_mod
     real_open = bench_mod.open_bench
-    monkeypatch.setattr(bench_mod, "open_bench", lambda cfg: opened.append(real_open(cfg)) or opened[-1])
+    monkeypatch.setattr(bench_mod, "open_bench",
+                        lambda cfg: opened.append(real_open(cfg)) or opened[-1])
     r = runner.invoke(app, ["rig", "check", str(path)])
     assert r.exit_code == 0, r.output
     assert r.output.count("MODEL 2010") == 2 and "nothing was moved" in r.output

@@ -284,7 +284,8 @@ def rig_init(path: Path = typer.Argument(Path("rig.toml"), help="Where to write 
     if path.exists() and not force:
         _fail(f"path: {path} exists (use --force to overwrite)", 2)
     path.write_text(EXAMPLE)
-    typer.echo(f"wrote {path}; try: spongemem rig check {path} && spongemem rig run {path} --out rig-run")
+    typer.echo(f"wrote {path}; try: spongemem rig check {path} && "
+               f"spongemem rig run {path} --out rig-run")
 
 
 def main():

@@ -2,12 +2,14 @@
 analyse`` (:func:`spongemem.data.process.analyse_record`, :func:`spongemem.data.output.write_run`).
 
 :func:`~spongemem.data.process.analyse_record` needs one strain for all the cycles of a record
-(one depth zero).  A rig run may hold several compressions (P1 erases and re-compresses before
-every cycle; a run may end with a release), so the record is cut where a release starts - the
-tops of the strain found by :func:`~spongemem.data.process.turning_points` with a 0.005
-tolerance - and each piece that holds an indentation is analysed on its own (its own baseline
-and zero, the same plate position at gamma = 0); pieces without one keep their samples outside
-any cycle.  A record with one compression is analysed exactly as ``spongemem analyse`` would.
+(one depth zero).  A rig run may hold several plate moves (P1 erases and re-compresses before
+every cycle; a run may go on to another strain or end with a release), so the record is cut
+where each plate move starts - the sample indices the runner noted, or else the tops of the
+strain (where a release starts) found by :func:`~spongemem.data.process.turning_points` with a
+0.005 tolerance - and each piece that holds an indentation is analysed on its own (its own
+baseline and zero, the same plate position at gamma = 0); pieces without one keep their samples
+outside any cycle.  A record with one plate move is analysed exactly as ``spongemem analyse``
+would.
 """
 from __future__ import annotations
 
@@ -30,14 +32,16 @@ def _piece(rec: RigRecord, a: int, b: int) -> RigRecord:
     return dataclasses.replace(rec, **arrays)
 
 
-def analyse_rig_record(rec: RigRecord, cal: RigConfig, protocols=None) -> Analysis:
+def analyse_rig_record(rec: RigRecord, cal: RigConfig, protocols=None, cuts=None) -> Analysis:
     """Analyse a rig record piece by piece (see the module docstring); ``protocols`` (one label
-    per cycle started, from the runner) relabel the cycles when their number matches.
+    per cycle started, from the runner) relabel the cycles when their number matches; ``cuts``
+    (sample indices where plate moves start) replace the cuts found from the strain.
 
     Raises
     ------
     InputError
-        When no piece holds an analysable indentation (the first piece's reason).
+        When no piece holds an analysable indentation (the reason for the piece in which the
+        indenter moved most).
     """
     g = cal.geometry
     p_L0 = g.plate_at_L0 if g.plate_at_L0 is not None else float(rec.plate[0])
@@ -48,17 +52,20 @@ def analyse_rig_record(rec: RigRecord, cal: RigConfig, protocols=None) -> Analys
     if L0 is None:                      # let analyse_record find it (PyMeasure parameter)
         return analyse_record(rec, cal)
     gamma = s * (rec.plate - p_L0) / L0
-    cuts = [i for i, kind in turning_points(gamma, 0.005) if kind == +1 and 0 < i < n - 1]
-    bounds = [0, *cuts, n]
-    parts, first_error = [], None
+    if cuts is None:
+        cuts = [i for i, kind in turning_points(gamma, 0.005) if kind == +1]
+    bounds = [0, *sorted({int(i) for i in cuts if 0 < i < n - 1}), n]
+    parts, error, span = [], None, -1.0
     for a, b in zip(bounds, bounds[1:]):
         try:
             parts.append((a, b, analyse_record(_piece(rec, a, b), cal)))
         except InputError as exc:
-            first_error = first_error or exc
             parts.append((a, b, str(exc)))
+            moved = float(np.ptp(rec.indenter[a:b]))
+            if moved > span:               # report the piece where the indenter moved most
+                error, span = exc, moved
     if all(isinstance(p[2], str) for p in parts):
-        raise first_error
+        raise error
     if len(parts) == 1:
         an = parts[0][2]
     else:
@@ -106,7 +113,7 @@ def _merge(rec, cal, gamma, parts) -> Analysis:
                     info=info)
 
 
-def write_rig_run(record_path, cal: RigConfig, out, protocols=None,
+def write_rig_run(record_path, cal: RigConfig, out, protocols=None, cuts=None,
                   extra: dict | None = None) -> Analysis:
     """Read the streamed record, analyse it and write ``results.h5`` and ``summary.json`` into
     ``out`` (beside the record), as ``spongemem analyse`` does; ``extra`` goes into the
@@ -115,7 +122,7 @@ def write_rig_run(record_path, cal: RigConfig, out, protocols=None,
 
     out = Path(out)
     rec = read_record(record_path, cal.columns, "pymeasure")
-    an = analyse_rig_record(rec, cal, protocols)
+    an = analyse_rig_record(rec, cal, protocols, cuts)
     tmp = out / ".analysis"
     if tmp.exists():
         shutil.rmtree(tmp)

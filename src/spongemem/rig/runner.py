@@ -1,7 +1,8 @@
 """Run a rig config's protocol on the bench, with the safety limits, streaming every sample.
 
-The steps are flattened by :func:`spongemem.protocol.runner.expand` into the operations the
-simulator runs, and each operation becomes stage moves, sampled every
+The multimeters are set to DC volts (their ``range`` and ``nplc``), the stages made ready, and
+the steps flattened by :func:`spongemem.protocol.runner.expand` into the operations the
+simulator runs; each operation becomes stage moves, sampled every
 ``motion.sample_interval`` s (time, both stage positions, both voltages, both forces):
 
 * ``compress`` / ``release``: the indenter goes to ``motion.park`` (it must not be in the sample
@@ -77,7 +78,8 @@ class RigRunner:
 
     After :meth:`run`: ``samples`` (rows written), ``fault`` (None or a :class:`RigFault`),
     ``retracted`` (after a fault: did the indenter reach park), ``zeros`` (one dict per depth
-    zero found), ``cycle_protocols`` (P1/P2/indent per started cycle), ``p_L0`` (m), ``notes``.
+    zero found), ``cycle_protocols`` (P1/P2/indent per started cycle), ``plate_moves`` (index
+    of the first sample of each plate move), ``p_L0`` (m), ``notes``.
     """
 
     def __init__(self, cfg, bench, record_path, progress=None, parameters: dict | None = None):
@@ -95,7 +97,7 @@ class RigRunner:
         self.travel = {k: getattr(cfg.stages, k).travel for k in ("indenter", "plate")}
         self.clock = bench.clock
         self.samples, self.fault, self.retracted = 0, None, None
-        self.zeros, self.cycle_protocols, self.notes = [], [], []
+        self.zeros, self.cycle_protocols, self.notes, self.plate_moves = [], [], [], []
         self.z0, self.step, self.last, self.p_L0 = None, -1, None, None
         self.stream = None
 
@@ -171,7 +173,8 @@ class RigRunner:
                               f"limits.force = {lim.force:g} N at t = {t:.2f} s")
         if abs(s["plate_force"]) > lim.plate_force:
             raise LimitBreach(f"plate force limit: |F_plate| = {abs(s['plate_force']):.4g} N "
-                              f"exceeds limits.plate_force = {lim.plate_force:g} N at t = {t:.2f} s")
+                              f"exceeds limits.plate_force = {lim.plate_force:g} N "
+                              f"at t = {t:.2f} s")
         if self.z0 is not None:
             depth = self.z0 - self.z_of(s["indenter"])
             if depth > lim.depth:
@@ -255,8 +258,10 @@ class RigRunner:
         if op.kind in ("compress", "release"):
             self._park()
             self.z0 = None
-            self._move("plate", self.plate_target(op.value if op.kind == "compress" else 0.0),
-                       m.plate_speed)
+            target = self.plate_target(op.value if op.kind == "compress" else 0.0)
+            if abs(target - self.last["plate"]) > m.position_tolerance:
+                self.plate_moves.append(self.samples)
+            self._move("plate", target, m.plate_speed)
         elif op.kind == "indent":
             if self.z0 is None:
                 self._find_surface()
@@ -272,14 +277,18 @@ class RigRunner:
             raise InputError(f"steps[{op.step}]", f"'{op.kind}' cannot be done on the rig")
 
     def run(self) -> RigFault | None:
-        """Preflight (raises :class:`InputError`, nothing moved or written), then every
+        """Preflight unless done (raises :class:`InputError`, nothing moved or written), then every
         operation; returns None when all finished, else the :class:`RigFault` (after the
         retract).  The record is closed either way."""
-        self.preflight()
+        if self.p_L0 is None:
+            self.preflight()
         self.stream = RecordStream(self.record_path, self.cfg.calibration.columns,
                                    self.parameters)
         self.t0 = self.next_t = self.clock.now()
         try:
+            for key, meter in self.bench.meters.items():
+                mc = getattr(self.cfg.multimeters, key)
+                meter.configure(mc.range, mc.nplc)
             for st in self.bench.stages.values():
                 st.prepare()
             self._rest(self.m.baseline_samples)

@@ -134,6 +134,7 @@ def run_rig(cfg, out, progress=None, bench=None, force: bool = False) -> RigResu
     label = "SYNTHETIC rig run" if bench.simulated else "rig run"
     try:
         res.analysis = write_rig_run(res.record, cal, out, runner.cycle_protocols,
+                                     runner.plate_moves,
                                      extra={"name": f"{label} {cfg.name}", "rig": info})
     except Exception as exc:                     # noqa: BLE001 - the record is kept anyway
         res.analysis_error = str(exc) if isinstance(exc, InputError) else \
