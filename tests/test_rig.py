@@ -360,6 +360,21 @@ def test_travel_limit_checked_before_anything_moves(tmp_path):
     assert all(not st.moves for st in bench.stages.values())
 
 
+def test_target_outside_travel_is_not_commanded(tmp_path):
+    """The indenter's targets follow from the zero found during the run: the one below the
+    travel (cycle 4, 4 mm deep) is refused before it is sent, and the run stops safely."""
+    cfg = config(P2_STEPS, stages={"indenter": {"driver": "simulated", "travel": [0.0165, 0.03],
+                                                "position": PARK}},
+                 motion={"search": 0.005})
+    bench = open_bench(cfg)
+    res = run_rig(cfg, tmp_path / "run", bench=bench)
+    bench.close()
+    assert res.fault.kind == "limit" and "not commanded" in str(res.fault)
+    moves = [c for c in bench.stages["indenter"].moves if c[0] == "move"]
+    assert all(c[1] >= 0.0165 for c in moves) and res.retracted
+    assert len(json.loads((tmp_path / "run" / "summary.json").read_text())["cycles"]) == 3
+
+
 # ------------------------------------------------------------------ CLI: init, check, run (P1)
 def test_cli_init_check_and_p1_run(tmp_path, monkeypatch):
     runner = CliRunner()
