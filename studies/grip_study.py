@@ -22,6 +22,7 @@ import shutil
 import tempfile
 import time
 
+from spongemem.errors import PassThroughError
 from spongemem.protocol import parse_config, run_config
 
 L = 5e-4
@@ -43,6 +44,13 @@ def point(gamma, mu_ind, radius, speed, work):
     return I_c, c["F_min"], c["F_max"], c["I_d_surface"]
 
 
+def _num(cell: str) -> float:
+    try:
+        return float(cell)
+    except ValueError:
+        return float("nan")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
@@ -58,12 +66,15 @@ def main():
     t0 = time.time()
     for g, mu, R, sp in grid:
         with tempfile.TemporaryDirectory() as tmp:
-            I_c, fmin, fmax, ids = point(g, mu, R, sp, Path(tmp) / "run")
-        line = (f"| {g:.2f} | {mu:g} | {R * 1e3:.3f} | {sp:g} | {I_c * 1e3:.3f} | "
-                f"{fmin * 1e3:.4g} | {fmax * 1e3:.4g} | {ids * 1e3:.3f} |")
+            try:
+                I_c, fmin, fmax, ids = point(g, mu, R, sp, Path(tmp) / "run")
+                cells = f"{I_c * 1e3:.3f} | {fmin * 1e3:.4g} | {fmax * 1e3:.4g} | {ids * 1e3:.3f}"
+            except PassThroughError as exc:       # a point that fails is reported, not fatal
+                cells = f"- | - | - | - (stopped: {str(exc).split(' came')[0]})"
+        line = f"| {g:.2f} | {mu:g} | {R * 1e3:.3f} | {sp:g} | {cells} |"
         print(line, f"({time.time() - t0:.0f} s)", flush=True)
         rows.append(line)
-    grip = any(float(r.split("|")[6]) < 0 for r in rows[2:])
+    grip = any(_num(r.split("|")[6]) < 0 for r in rows[2:])
     text = "\n".join([f"# Frictional grip study (`python studies/grip_study.py`)", "", head, "",
                       *rows, "", "Grip (F_min < 0) found." if grip else
                       "No grip: the return force never goes negative anywhere in this grid."])

@@ -289,7 +289,7 @@ class Runner:
         first = self.writer.records
         self._move(self._set_gamma_targets(gamma, op.mode), op, -1, phase, 0.005 * self.net.width)
         if phase == "release":
-            self._settle()
+            self._come_to_rest(op)
             # the erase test's first half: back on the floor, near the pristine network?
             self.release_rms = float(np.sqrt(np.mean(np.sum((self.sim.x - self.pristine) ** 2, 1))))
         if phase == "compress":
@@ -308,6 +308,42 @@ class Runner:
                                    "record": self.writer.records})
                 self.sites = []
             self.erase_ref.setdefault(key, new)
+
+    GRAVITY_BOOST = 100.0    # settling a released sample: x gravity for the numerical free fall
+
+    def _come_to_rest(self, op):
+        """After a release the sample must come back to rest on the floor, as a sponge does.
+        A light elastic network takes seconds of simulated time to fall and tip back (its
+        weight is ~1e-4 of the rod force scale), and the plates at L0 can hold a sample that
+        is tilted or not yet back to its width by friction. So: open the plates by half a rod
+        length on each side, let the sample down onto the floor (a rigid drop to contact,
+        then relaxations under ``GRAVITY_BOOST`` x g, which shortcut the slow free fall and
+        tipping; the sag at 100 g is ~1e-2 l per strut), relax under the true g, close the
+        plates back to L0 (gamma = 0) and settle. Skipped without gravity."""
+        s, md = self.sim, self.sim.model
+        if self.cfg.solver.gravity <= 0:
+            self._settle()
+            return
+        shut = self._set_gamma_targets(0.0, "symmetric")
+        opened = [(b, t + np.array([(-1 if k == 0 else 1) * 0.5 * self.l, 0.0]))
+                  for k, (b, t) in enumerate(shut)]
+        self._move(opened, op, -1, "release", 0.005 * self.net.width)
+        g0 = s.gvec.copy()
+        try:
+            s.gvec[:] = self.GRAVITY_BOOST * g0
+            for _ in range(3):
+                gap = float(np.min(s.x[:, 1] - md.node_r))
+                if gap > 1e-3 * self.r:
+                    s.x[:, 1] -= gap
+                    s.xp[:] = s.x
+                    s.neighbors.build(s.x)
+                if self._relax(self.cfg.solver.rtol).converged and gap <= 1e-3 * self.r:
+                    break
+        finally:
+            s.gvec[:] = g0
+        self._relax(self.cfg.solver.rtol)
+        self._move(shut, op, -1, "release", 0.005 * self.net.width)
+        self._settle()
 
     def _settle(self):
         """Relax tightly (rtol / 10) before a surface is measured: at rtol the slow collective
