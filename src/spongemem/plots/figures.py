@@ -181,6 +181,26 @@ def snapshot(run, label):
     return fig
 
 
+def packing(run):
+    """After each compression: rod area fraction vs height, and the top-surface profile (the
+    paper's slight U-shaped depression, SI fig. 3a)."""
+    pk = run["packing"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6.8, 2.6))
+    for k in range(len(pk["gamma"])):
+        phi = pk["phi"][k]
+        y = (np.arange(phi.size) + 0.5) / 8            # band centres in units of H0
+        lab = f"$\\gamma$ = {pk['gamma'][k]:.2f}"
+        a.plot(phi, y, ".-", lw=0.8, ms=3, label=lab)
+        b.plot(run["x"] * 1e3, pk["surface"][k] * 1e3, lw=0.8, label=lab)
+    a.set_xlabel("rod area fraction")
+    a.set_ylabel("height / $H_0$")
+    b.set_xlabel("x (mm)")
+    b.set_ylabel("top surface h (mm)")
+    b.legend(fontsize=6, frameon=False)
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = {"stress_strain": stress_strain, "force_loops": force_loops,
            "keff_envelopes": keff_envelopes, "residual_depth": residual_depth,
            "dissipation": dissipation, "dent_profiles": dent_profiles}
@@ -192,6 +212,8 @@ def plot_run(run) -> list[Path]:
     out.mkdir(exist_ok=True)
     paths = []
     figs = dict(FIGURES) if len(run["cycles"]["index"]) else {"stress_strain": stress_strain}
+    if len(run.get("packing", {}).get("gamma", [])):
+        figs["packing"] = packing
     for name, fn in figs.items():
         fig = fn(run)
         for ext in ("png", "pdf"):

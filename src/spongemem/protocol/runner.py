@@ -31,7 +31,7 @@ from spongemem.errors import InputError
 from spongemem.material import Material
 from spongemem.network import honeycomb, voronoi
 from spongemem.protocol import config as C
-from spongemem.results.rundir import ENERGIES, PHASES, RunWriter
+from spongemem.results.rundir import ENERGIES, PACKING_BANDS, PHASES, RunWriter
 from spongemem.results.snapshots import SnapshotWriter, segment_state, segment_tension
 
 
@@ -293,6 +293,7 @@ class Runner:
             # the erase test's first half: back on the floor, near the pristine network?
             self.release_rms = float(np.sqrt(np.mean(np.sum((self.sim.x - self.pristine) ** 2, 1))))
         if phase == "compress":
+            self._packing(gamma)
             ser = self.writer.h5.f["series"]
             self.loading_curves.append((ser["gamma"][first - 1 if first else 0:],
                                         ser["sigma_plate"][first - 1 if first else 0:], g0))
@@ -308,6 +309,19 @@ class Runner:
                                    "record": self.writer.records})
                 self.sites = []
             self.erase_ref.setdefault(key, new)
+
+    def _packing(self, gamma):
+        """Rod area fraction per height band (bands of H0/8) and the top surface after a
+        compression: does the compacted zone reach the indented surface?"""
+        md, x = self.sim.model, self.sim.x
+        mid = 0.5 * (x[md.seg[:, 0], 1] + x[md.seg[:, 1], 1])
+        area = 2.0 * md.seg_r * np.linalg.norm(x[md.seg[:, 1]] - x[md.seg[:, 0]], axis=1)
+        dh = self.net.height / 8
+        band = np.clip((mid / dh).astype(int), 0, PACKING_BANDS - 1)
+        phi = np.bincount(band, weights=area, minlength=PACKING_BANDS)[:PACKING_BANDS]
+        width = self.sim.plates[1].position[0] - self.sim.plates[0].position[0]
+        self.writer.packing({"gamma": gamma, "phi": phi / (dh * width), "surface": self.profile(),
+                             "bottom": float(np.min(x[:, 1] - md.node_r))})
 
     GRAVITY_BOOST = 100.0    # settling a released sample: x gravity for the numerical free fall
 

@@ -47,6 +47,15 @@ def write_report(run, figures, extra: str = "") -> Path:
               f"- gamma_c = {_g(comp.get('gamma_c'), '{:.3f}')}",
               f"- plateau stress = {_g(comp.get('plateau_stress'))} Pa",
               f"- densification onset = {_g(comp.get('densification_gamma'), '{:.3f}')}", ""]
+    pk = run.get("packing", {})
+    if len(pk.get("gamma", [])):
+        k = int(np.argmax(pk["gamma"]))
+        phi = pk["phi"][k]
+        top = int(np.max(np.nonzero(phi > 0)[0])) if np.any(phi > 0) else 0
+        lines += [f"Packing after the compression to gamma = {pk['gamma'][k]:.2f} (rod area "
+                  f"fraction per height band of H0/8, floor first; lowest rod surface "
+                  f"{_mm(float(pk['bottom'][k]))} mm above the floor):", "",
+                  " | ".join(f"{v:.2f}" for v in phi[:top + 1]), ""]
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]

@@ -89,6 +89,20 @@ def erase_columns() -> dict:
     }
 
 
+PACKING_BANDS = 16     # height bands of the packing profile, over [0, 2 H0]
+
+
+def packing_columns(B: int) -> dict:
+    c = Column
+    return {
+        "gamma": c((), ("compression",), "1", "strain reached"),
+        "phi": c((PACKING_BANDS,), ("compression", "band"), "1",
+                 "rod area fraction per height band (bands of H0 / 8 from the floor)"),
+        "surface": c((B,), ("compression", "x"), "m", "top-surface height h(x) after compression"),
+        "bottom": c((), ("compression",), "m", "lowest rod surface above the floor"),
+    }
+
+
 def _fix_bins(cols: dict, B: int) -> dict:
     out = {}
     for k, c in cols.items():
@@ -160,11 +174,13 @@ class RunWriter:
         self.config = config
         B = len(bins)
         groups = {"series": series_columns(len(indenters), B),
-                  "cycles": _fix_bins(cycle_columns(), B), "erase": erase_columns()}
+                  "cycles": _fix_bins(cycle_columns(), B), "erase": erase_columns(),
+                  "packing": packing_columns(B)}
         coords = {"x": (np.asarray(bins, float), "m"), "plate": (np.array(["left", "right"]), ""),
                   "component": (np.array(["x", "y"]), ""), "indenter": (np.array(list(indenters)), ""),
                   "energy": (np.array(ENERGIES), ""),
-                  "contact_kind": (np.array(["total", "sticking", "sliding"]), "")}
+                  "contact_kind": (np.array(["total", "sticking", "sliding"]), ""),
+                  "band": (np.arange(PACKING_BANDS, dtype=float), "H0 / 8")}
         meta = {"version": __version__, "config": config, "phases": list(PHASES),
                 "conventions": "shared/CONVENTIONS.md; SI units", **(attrs or {})}
         self.h5 = SeriesFile(self.dir / "results.h5", groups, coords, meta)
@@ -191,6 +207,9 @@ class RunWriter:
     def erase(self, row: dict) -> None:
         self.h5.append("erase", row)
 
+    def packing(self, row: dict) -> None:
+        self.h5.append("packing", row)
+
     def set_compression(self, values: dict) -> None:
         self.compression = {k: _clean(values.get(k)) for k in COMPRESSION_KEYS}
         self._summary()
@@ -207,6 +226,13 @@ class RunWriter:
         self.h5.close({"compression": self.compression, **(extra_attrs or {})})
 
 
+def _optional_group(h5, name) -> dict:
+    try:
+        return read_group(h5, name)
+    except KeyError:       # written before the group existed, or by a rig / model
+        return {}
+
+
 def load_run(path) -> dict:
     """Read a run directory: ``summary``, ``series``, ``cycles``, ``erase``, ``x``, ``attrs``."""
     p = Path(path)
@@ -214,4 +240,5 @@ def load_run(path) -> dict:
     h5 = p / "results.h5"
     return {"summary": summary, "series": read_group(h5, "series"),
             "cycles": read_group(h5, "cycles"), "erase": read_group(h5, "erase"),
+            "packing": _optional_group(h5, "packing"),
             "x": read_coord(h5, "x"), "attrs": read_attrs(h5), "dir": p}
