@@ -415,5 +415,18 @@ def test_cli_init_check_and_p1_run(tmp_path, monkeypatch):
         assert (out / name).is_file(), name
     zeros = json.loads((out / "rig.json").read_text())["zeros"]
     assert len(zeros) == 2 and math.isclose(zeros[0]["z0"], zeros[1]["z0"], abs_tol=1e-9)
+    # the shipped P2 example ends with a release after its cycles: `spongemem analyse` reads
+    # that record too (the plate move while the indenter is parked belongs to no cycle)
+    r = runner.invoke(app, ["rig", "init", str(tmp_path / "p2.toml")])
+    r = runner.invoke(app, ["rig", "run", str(tmp_path / "p2.toml"), "--out", str(tmp_path / "p2")])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(app, ["analyse", str(tmp_path / "p2" / "rig_record.csv"), "--calibration",
+                            str(tmp_path / "p2" / "calibration.toml"), "--out", str(tmp_path / "a")])
+    assert r.exit_code == 0, r.output
+    a = json.loads((tmp_path / "a" / "summary.json").read_text())["cycles"]
+    b = json.loads((tmp_path / "p2" / "summary.json").read_text())["cycles"]
+    assert [c["I_c"] for c in a] == pytest.approx([c["I_c"] for c in b], rel=1e-9)
+    assert [c["dissipated_energy"] for c in a] == pytest.approx(
+        [c["dissipated_energy"] for c in b], rel=1e-6)
     again = runner.invoke(app, ["rig", "run", str(path), "--out", str(out)])
     assert again.exit_code == 2 and "not empty" in again.output

@@ -27,7 +27,7 @@ def demo_dict(quick: bool = False) -> dict:
         "contact": {"mu": 0.5},
         "indenters": [{"name": "indenter", "shape": "flat", "width": 4 * L}],
         "solver": {"mode": "rate", "inertial_number": 0.05, "max_iter": 10_000},
-        "output": {"samples_per_rod": 4, "snapshots": True},
+        "output": {"samples_per_rod": 8, "snapshots": True},
         "steps": [
             {"type": "compress", "gamma": ELASTIC}, p2_short, {"type": "release"},
             {"type": "compress", "gamma": PLASTIC}, p2, {"type": "release"},

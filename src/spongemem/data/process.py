@@ -189,6 +189,11 @@ def analyse_record(rec: RigRecord, cfg: RigConfig) -> Analysis:
         b = ext[q][0]
         a = ext[q - 1][0] if q > 0 else 0
         e = ext[q + 1][0] if q + 1 < len(ext) else n - 1
+        # a top is the last sample of its plateau: a plate move (release, re-compression)
+        # while the indenter waits there belongs to no cycle
+        moved = np.nonzero(np.abs(gamma[b:e + 1] - gamma[b]) > 0.005)[0]
+        if moved.size:
+            e = b + int(moved[0]) - 1
         if depth[b] <= 0:              # never reached the sample: a dry move
             continue
         ob = cycle_observables(depth[a:e + 1], F_ind[a:e + 1])
