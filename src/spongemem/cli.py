@@ -34,7 +34,7 @@ def _fail(msg: str, code: int):
     raise typer.Exit(code)
 
 
-def _execute(cfg, out: Path, title: str):
+def _execute(cfg, out: Path, title: str, appendix: str = ""):
     """Run a config with a progress bar, then write plots and report and print the cycles."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -57,10 +57,10 @@ def _execute(cfg, out: Path, title: str):
     except KeyboardInterrupt:
         typer.echo(f"interrupted: the finished cycles are kept in {out}", err=True)
         raise typer.Exit(130)
-    _plot(out, con)
+    _plot(out, con, appendix=appendix)
 
 
-def _plot(out: Path, con=None, extra: str = ""):
+def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
     from rich.console import Console
     from rich.table import Table
 
@@ -71,7 +71,7 @@ def _plot(out: Path, con=None, extra: str = ""):
     con = con or Console()
     run = load_run(out)
     figs = plot_run(run)
-    rep = write_report(run, figs, extra)
+    rep = write_report(run, figs, extra, appendix)
     # the console gets the columns that decide the paper's claims; report.md has them all
     keep = [HEADER.index(h) for h in ("cycle", "protocol", "gamma", "mu", "I_c (mm)",
                                        "I_d force (mm)", "I_d surface (mm)", "I_d/I_c", "dE (nJ)",
@@ -94,9 +94,12 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
          quick: bool = typer.Option(False, help="A smaller, faster network (for a first look).")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), and the plastic P2 again with mu = 0."""
-    from spongemem.demo import demo_config
+    from spongemem.demo import GEOMETRY_NOTE, demo_config
+    from spongemem.studies import shipped_tables
 
-    _execute(demo_config(quick=quick), out, "demo")
+    _execute(demo_config(quick=quick), out, "demo",
+             appendix="## The demo's geometry and the parameter studies\n\n" + GEOMETRY_NOTE
+             + "\n\n" + shipped_tables())
 
 
 @app.command()

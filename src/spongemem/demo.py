@@ -43,3 +43,29 @@ def demo_dict(quick: bool = False) -> dict:
 def demo_config(quick: bool = False) -> RunConfig:
     """The validated demo config."""
     return parse_config(demo_dict(quick))
+
+
+GEOMETRY_NOTE = """\
+### Why this geometry
+
+The demo uses a 10 x 5 honeycomb with one rod family vertical (`orientation = "y"`),
+l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. Single-seed probes of
+I_d(surface)/I_c at gamma = 0.6 (P2 to 1, 2, 3 l or 2, 3 l), rod-rod mu = 0.5 vs 0 (plates,
+floor and indenter mu = 0.5):
+
+| network | indenter | mu = 0.5 | mu = 0 |
+|---|---|---|---|
+| honeycomb y, r/l = 0.16, 10 x 5 | flat 4 l | 0.04, 0.37, 0.34 | 0.16, 0.11 |
+| honeycomb y, r/l = 0.16, 6 x 4 | flat 3 l | 0.34, 0.37 | 0.30, 0.27 |
+| honeycomb y, r/l = 0.16, 10 x 4 | flat 2 l | 0.17, 0.09 | 0.03, 0.02 |
+| honeycomb y, r/l = 0.16, 10 x 5 | flat 2 l | 0.06, 0.17 | 0.30, 0.33 |
+| honeycomb x, r/l = 0.10, 10 x 4 | round 3 l | 0.11, 0.07, 0.07 | 0.03, 0.01, 0.00 |
+| honeycomb x, r/l = 0.16, 10 x 4 | round 3 l | 0.07, 0.04, 0.03 | 0.01, 0.01, 0.03 |
+| Voronoi, r/l = 0.12, 10 x 6 | round 3 l | 0.02, 0.01, 0.06 | - |
+
+Only the vertical-family honeycomb with thick struts keeps dents of more than 0.1 I_c, so the
+demo uses it. Its frictionless control also keeps dents: at gamma = 0.6 the struts are packed
+(rod area fraction 0.7-0.95 over the height) and buckled, and the network has many stable
+configurations without friction, so a dent can be stored by snap-through alone. Which one a
+cycle ends in changes with perturbations as small as the recording interval, so single runs
+scatter by 0.1-0.3 I_c; compare states over seeds (`spongemem sweep ... --seeds N`)."""

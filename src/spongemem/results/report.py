@@ -34,8 +34,9 @@ HEADER = ["cycle", "protocol", "indenter", "gamma", "mu", "I_c (mm)", "I_d force
           "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)", "F_max (mN)", "F_min (mN)"]
 
 
-def write_report(run, figures, extra: str = "") -> Path:
-    """Write ``report.md`` into the run directory and return its path."""
+def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
+    """Write ``report.md`` into the run directory and return its path; ``extra`` goes under
+    the title, ``appendix`` after the figures (Markdown)."""
     s = run["summary"]
     lines = [f"# spongemem run: {s['config'].get('name', 'run')}", "",
              f"spongemem {s['version']}. All values SI unless a column says otherwise; "
@@ -81,6 +82,8 @@ def write_report(run, figures, extra: str = "") -> Path:
     lines += ["", "## Figures", ""]
     for p in figures:
         lines.append(f"![{p.stem}](plots/{p.name})")
+    if appendix:
+        lines += ["", appendix]
     path = Path(run["dir"]) / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

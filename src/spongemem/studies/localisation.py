@@ -8,10 +8,10 @@ L0 = 20.8 mm), a flat punch of width 2 l, one cycle to I_c = 2 l at gamma = 0.1 
 free amplitude, with standard errors, and the free surface beside the punch in units of D.
 Run::
 
-    python studies/localisation.py [--out DIR]
+    python -m spongemem.studies.localisation [--out DIR]
 
 It prints the machine and sizes and writes ``localisation.md`` into DIR (default
-``studies/results``).
+the shipped ``results/``).
 """
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def main():
         print(line, f"({time.time() - t0:.0f} s)", flush=True)
         rows.append(line)
     (args.out / "localisation.md").write_text("\n".join(
-        ["# Dent localisation study (`python studies/localisation.py`)", "", head, "", *rows])
+        ["# Dent localisation study (`python -m spongemem.studies.localisation`)", "", head, "", *rows])
         + "\n")
     print(f"wrote {args.out / 'localisation.md'}")
 

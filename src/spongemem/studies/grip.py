@@ -4,10 +4,10 @@ grid of strain, indenter friction, indenter radius and withdrawal speed, in the 
 The paper's return branch goes negative (the sponge grips the rod indenter). A 2D capsule
 prototype found no grip anywhere in this grid. Run::
 
-    python studies/grip_study.py [--out DIR]
+    python -m spongemem.studies.grip [--out DIR]
 
-It prints the machine and sizes, one line per point and writes ``grip_study.md`` (a Markdown
-table, SI units) into DIR (default ``studies/results``). Each point: a 10 x 4 honeycomb
+It prints the machine and sizes, one line per point and writes ``grip.md`` (a Markdown
+table, SI units) into DIR (default: the shipped ``results/``). Each point: a 10 x 4 honeycomb
 (l = 0.5 mm, r/l = 0.16), compressed to gamma, one cycle with a round indenter of radius R to
 I_c = min(4 R, 3 l); rod-rod, plate and floor mu = 0.5.
 """
@@ -75,11 +75,11 @@ def main():
         print(line, f"({time.time() - t0:.0f} s)", flush=True)
         rows.append(line)
     grip = any(_num(r.split("|")[6]) < 0 for r in rows[2:])
-    text = "\n".join([f"# Frictional grip study (`python studies/grip_study.py`)", "", head, "",
+    text = "\n".join([f"# Frictional grip study (`python -m spongemem.studies.grip`)", "", head, "",
                       *rows, "", "Grip (F_min < 0) found." if grip else
                       "No grip: the return force never goes negative anywhere in this grid."])
-    (args.out / "grip_study.md").write_text(text + "\n")
-    print(f"wrote {args.out / 'grip_study.md'}")
+    (args.out / "grip.md").write_text(text + "\n")
+    print(f"wrote {args.out / 'grip.md'}")
 
 
 if __name__ == "__main__":
