@@ -1,4 +1,4 @@
-"""Command line: ``spongemem demo | run | analyse | plot | init``.
+"""Command line: ``spongemem demo | run | sweep | analyse | plot | init | fit``.
 
 Exit codes (CONVENTIONS): 0 success, 2 bad input (one line naming the field, no traceback),
 1 internal or physical failure, 130 interrupted (everything finished is kept on disk).
@@ -110,6 +110,40 @@ def run(config: Path = typer.Argument(..., help="TOML config (see `spongemem ini
     except InputError as exc:
         _fail(str(exc), 2)
     _execute(cfg, out, cfg.name)
+
+
+@app.command()
+def sweep(config: Path = typer.Argument(..., help="TOML config of one point (see `spongemem init`)."),
+          grid: list[str] = typer.Option([], "--grid", help="NAME=START:STOP:COUNT (inclusive) or "
+                                         "NAME=V1,V2,..., repeatable; NAME: gamma (every compress "
+                                         "and p1 strain), mu (rod-rod, or the model's mu) or a "
+                                         "config path such as contact.mu, steps[2].gamma."),
+          seeds: int = typer.Option(1, "--seeds", help="Replicates per point: network.seed = "
+                                    "seed, seed + 1, ..."),
+          out: Path = typer.Option(..., "--out", help="Sweep directory (re-running resumes it)."),
+          scheduler: str = typer.Option(None, "--scheduler", help="Address of a running Dask "
+                                        "scheduler (default: a local cluster)."),
+          workers: int = typer.Option(None, "--workers", help="Worker processes of the local "
+                                      "cluster (default: all cores)."),
+          point_plots: bool = typer.Option(True, "--point-plots/--no-point-plots",
+                                           help="Draw each point's figures and report.")):
+    """Run CONFIG over a grid of parameters on Dask: one run directory per point in
+    OUT/points/, the table OUT/table.csv, the manifest OUT/sweep.json and the memory phase
+    diagram in OUT/plots/. Finished points are skipped when the command is run again;
+    exit code 1 when a point failed."""
+    from spongemem.sweep.command import sweep_command
+
+    try:
+        man = sweep_command(config, grid, seeds, out, scheduler=scheduler, workers=workers,
+                            point_plots=point_plots)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: finished points are kept in {out}; run again to resume",
+                   err=True)
+        raise typer.Exit(130)
+    if man["counts"]["failed"]:
+        raise typer.Exit(1)
 
 
 @app.command()
