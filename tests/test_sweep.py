@@ -132,6 +132,7 @@ def test_names_map_onto_config_fields():
     (["--grid", "contact.mu=-0.1"], "contact.mu: Input should be greater than or equal to 0"),
     (["--seeds", "0"], "--seeds: must be an integer >= 1"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers:"),
+    (["--workers", "0"], "--workers: must be >= 1"),
 ])
 def test_bad_grid_is_one_line_exit_2(tmp_path, args, text):
     cfg = tmp_path / "net.toml"

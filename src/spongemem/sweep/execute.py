@@ -195,7 +195,6 @@ def run_sweep(axes: list[Axis], points: list[Point], out, *, info: dict | None =
     """
     check_cluster(scheduler, workers)
     out = Path(out).resolve()
-    (out / "points").mkdir(parents=True, exist_ok=True)
     man = _Manifest(out, axes, points, {"started": _now(), "finished": None, **(info or {})})
     todo = []
     for p in points:
@@ -207,14 +206,16 @@ def run_sweep(axes: list[Axis], points: list[Point], out, *, info: dict | None =
     report = progress or (lambda *a: None)
     state = {"done": reused, "failed": 0}
     report(state["done"], 0, len(points), reused)
-    man.write()
     client = cluster = None
     futures = {}
+    if todo:     # connect before anything is written: a bad --scheduler leaves no directory
+        client, cluster = connect(scheduler, workers)
+        man.info["cluster"] = {"scheduler": scheduler or "LocalCluster",
+                               "workers": len(client.scheduler_info()["workers"])}
+    (out / "points").mkdir(parents=True, exist_ok=True)
     try:
+        man.write()
         if todo:
-            client, cluster = connect(scheduler, workers)
-            man.info["cluster"] = {"scheduler": scheduler or "LocalCluster",
-                                   "workers": len(client.scheduler_info()["workers"])}
             from dask.distributed import as_completed
             tasks = [{"id": p.id, "dir": str(point_dir(out, p.id)), "params": p.params,
                       "seed": p.seed, "config": p.config, "hash": p.hash,
