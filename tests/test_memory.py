@@ -3,9 +3,9 @@
 Status (measured with seed 1): claims 1 and 2 hold (elastic I_d/I_c = 0.001, 0.004; plastic
 0.344, 0.371). Claim 3 does NOT hold and is marked strict xfail, so the suite records the defect
 and turns red the day it starts to hold (remove the marker then): with rod-rod mu = 0 the dent
-is 0.297, 0.274 of I_c. The punch (3 l) covers most of the compressed sample (about 4 l
-between the plates), so the plates' friction can hold the pushed-down block and the struts
-re-buckle into another configuration; a sample much wider than the punch is the next test.
+is 0.297, 0.274 of I_c. Over 5 seeds on a 10 x 4 network with a 2 l punch the frictionless
+dent is still about half the frictional one (0.06 +- 0.04 vs 0.10 +- 0.04 at I_c = 2 l): the
+packed, buckled network stores dents by snap-through alone (see the closing notes).
 """
 import pytest
 
@@ -31,8 +31,14 @@ def _ratios(tmp_path, name, gamma, mu):
 
 
 @pytest.fixture(scope="module")
-def plastic(tmp_path_factory):
-    return _ratios(tmp_path_factory.mktemp("mem"), "plastic", 0.6, 0.5)
+def plastic_dir(tmp_path_factory):
+    base = tmp_path_factory.mktemp("mem")
+    return _ratios(base, "plastic", 0.6, 0.5), base / "plastic"
+
+
+@pytest.fixture(scope="module")
+def plastic(plastic_dir):
+    return plastic_dir[0]
 
 
 @pytest.mark.slow
@@ -53,3 +59,17 @@ def test_friction_is_the_cause(tmp_path, plastic):
     for v0, v in zip(frictionless, plastic):
         assert v0 <= 0.03
         assert v0 <= 0.25 * v
+
+
+@pytest.mark.slow
+def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
+    """Issue 4: the frictional block chain (stick-slip, coupling, confinement gain,
+    densification stops) fits the network's plastic F-I loops with a residual far below the
+    paper's single block (measured: 3.9 % vs 12.5 % of F_max)."""
+    from spongemem.models.fit_run import fit_run
+    from spongemem.results.rundir import load_run
+
+    run = load_run(plastic_dir[1])
+    block, chain = (fit_run(run, m)[0] for m in ("block", "chain"))
+    print("rms / F_max: block", round(block.rms_rel, 4), "chain", round(chain.rms_rel, 4))
+    assert chain.rms_rel < 0.5 * block.rms_rel

@@ -58,10 +58,10 @@ from spongemem.errors import require
 
 
 @njit(cache=True)
-def _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug):
+def _pieces(u, u0, g0, umax, s, k, mu, fp, beta, stops):
     """Linear piece ``G = c + d u`` of each block's ground force at iterate ``u``: the Jenkins
     element (code 0 stick, 1 slide, 2 slide on a growing threshold) plus the elastic spring
-    ``ke max(u - ug, 0)`` (code + 3 when engaged)."""
+    stops ``k_j max(u - u_j, 0)`` (rows (k_j, u_j) of ``stops``; code + 3 * 2^j when engaged)."""
     n = u.size
     c = np.empty(n)
     d = np.empty(n)
@@ -86,10 +86,11 @@ def _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug):
                 c[i], d[i], code[i] = g0[i] - k * u0[i], k, 0
             else:
                 c[i], d[i], code[i] = thr, 0.0, 1
-        if u[i] > ug:
-            c[i] -= ke * ug
-            d[i] += ke
-            code[i] += 3
+        for j in range(stops.shape[0]):
+            if stops[j, 0] > 0.0 and u[i] > stops[j, 1]:
+                c[i] -= stops[j, 0] * stops[j, 1]
+                d[i] += stops[j, 0]
+                code[i] += 3 << j
     return c, d, code
 
 
@@ -139,7 +140,7 @@ def _solve(c, d, kc, fixed, I):
 
 
 @njit(cache=True)
-def _step(u0, g0, umax, I, I_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
+def _step(u0, g0, umax, I, I_prev, punched, k, stops, kc, mu, fp, beta, maxit):
     """Solve one monotone segment to punch depth I; returns (ok, u, g, contact, r)."""
     n = u0.size
     s = 1.0 if I > I_prev else -1.0
@@ -150,15 +151,15 @@ def _step(u0, g0, umax, I, I_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
         if s > 0 and punched[i] and u[i] < I:
             u[i] = I
     tol_u = 1e-12 * scale
-    tol_f = tol_u * (k + ke + 2.0 * kc)
+    tol_f = tol_u * (k + np.sum(stops[:, 0]) + 2.0 * kc)
     contact = np.zeros(n, np.bool_)
-    c, d, code = _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug)
+    c, d, code = _pieces(u, u0, g0, umax, s, k, mu, fp, beta, stops)
     r = _residual(u, c, d, kc)
     for i in range(n):
         contact[i] = punched[i] and (u[i] <= I + tol_u) and r[i] >= 0.0
     for it in range(maxit):
         u = _solve(c, d, kc, contact, I)
-        c2, d2, code2 = _pieces(u, u0, g0, umax, s, k, mu, fp, beta, ke, ug)
+        c2, d2, code2 = _pieces(u, u0, g0, umax, s, k, mu, fp, beta, stops)
         r = _residual(u, c2, d2, kc)
         ok = True
         same = True
@@ -177,7 +178,9 @@ def _step(u0, g0, umax, I, I_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
                     u[i] = I
             g = np.empty(n)
             for i in range(n):
-                g[i] = c2[i] + d2[i] * u[i] - ke * max(u[i] - ug, 0.0)   # Jenkins part only
+                g[i] = c2[i] + d2[i] * u[i]
+                for j in range(stops.shape[0]):                   # Jenkins part only
+                    g[i] -= stops[j, 0] * max(u[i] - stops[j, 1], 0.0)
             return True, u, g, contact, r
         # new pieces and contact set from the iterate (primal-dual active set)
         c, d, code = c2, d2, code2
@@ -191,7 +194,7 @@ def _step(u0, g0, umax, I, I_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
 
 
 @njit(cache=True)
-def _run(path, u, g, umax, I_prev, F_prev, punched, k, ke, ug, kc, mu, fp, beta, maxit):
+def _run(path, u, g, umax, I_prev, F_prev, punched, k, stops, kc, mu, fp, beta, maxit):
     """Drive the chain along ``path``; arrays u, g, umax are updated in place; returns F (N)."""
     F = np.empty(path.size)
     for nn in range(path.size):
@@ -206,7 +209,7 @@ def _run(path, u, g, umax, I_prev, F_prev, punched, k, ke, ug, kc, mu, fp, beta,
             Fs = 0.0
             for j in range(1, nsub + 1):
                 It = I_prev + (I - I_prev) * j / nsub
-                ok, u1, g1, con, r = _step(uu, gg, um, It, Ip, punched, k, ke, ug, kc, mu, fp, beta,
+                ok, u1, g1, con, r = _step(uu, gg, um, It, Ip, punched, k, stops, kc, mu, fp, beta,
                                            maxit)
                 if not ok:
                     good = False
@@ -252,6 +255,9 @@ class ChainModel:
     u_g : float
         Depth (m, >= 0) at which ``k_e`` engages: ``k_e max(u - u_g, 0)``.  0 (default) is a plain
         parallel spring; > 0 is a densification stop (the pores under the block are closed).
+    k_e2, u_g2 : float
+        A second stop ``k_e2 max(u - u_g2, 0)`` (N/m, m; default none): with the first, a
+        two-knot piecewise-linear densification law (progressive compaction).
     n_blocks : int
         Number of blocks (odd, so the punch is centred).
     n_punch : int
@@ -261,7 +267,7 @@ class ChainModel:
     """
 
     def __init__(self, k=5.0, k_c=125.0, mu=0.5, f_plate=0.002, beta=1.0, k_e=0.0,
-                 n_blocks=121, n_punch=5, a=1e-3, u_g=0.0):
+                 n_blocks=121, n_punch=5, a=1e-3, u_g=0.0, k_e2=0.0, u_g2=0.0):
         require(np.isfinite(k) and k > 0, "k", "must be > 0 N/m")
         require(np.isfinite(k_c) and k_c > 0, "k_c", "must be > 0 N/m")
         require(np.isfinite(mu) and mu >= 0, "mu", "must be >= 0")
@@ -270,6 +276,10 @@ class ChainModel:
                 "must be >= 0 with mu*beta < 1")
         require(np.isfinite(k_e) and k_e >= 0, "k_e", "must be >= 0 N/m")
         require(np.isfinite(u_g) and u_g >= 0, "u_g", "must be >= 0 m")
+        require(np.isfinite(k_e2) and k_e2 >= 0, "k_e2", "must be >= 0 N/m")
+        require(np.isfinite(u_g2) and u_g2 >= 0, "u_g2", "must be >= 0 m")
+        self.k_e2, self.u_g2 = float(k_e2), float(u_g2)
+        self.stops = np.array([[float(k_e), float(u_g)], [self.k_e2, self.u_g2]])
         require(int(n_blocks) >= 3 and int(n_blocks) % 2 == 1, "n_blocks", "must be odd >= 3")
         require(1 <= int(n_punch) < int(n_blocks) and int(n_punch) % 2 == 1, "n_punch",
                 "must be odd and < n_blocks")
@@ -286,7 +296,8 @@ class ChainModel:
     def params(self) -> dict:
         """All parameters (SI): k, k_c, k_e (N/m), mu, beta (-), f_plate (N), a, u_g (m), sizes."""
         return {"k": self.k, "k_c": self.k_c, "mu": self.mu, "f_plate": self.f_plate,
-                "beta": self.beta, "k_e": self.k_e, "u_g": self.u_g, "n_blocks": self.n_blocks,
+                "beta": self.beta, "k_e": self.k_e, "u_g": self.u_g, "k_e2": self.k_e2,
+                "u_g2": self.u_g2, "n_blocks": self.n_blocks,
                 "n_punch": self.n_punch, "a": self.a}
 
     @classmethod
@@ -313,7 +324,7 @@ class ChainModel:
         if reset:
             self.reset()
         F = _run(path, self.u, self.g, self.umax, self.I, self.F, self.punched, self.k,
-                 self.k_e, self.u_g, self.k_c, self.mu, self.f_plate, self.beta, 40)
+                 self.stops, self.k_c, self.mu, self.f_plate, self.beta, 40)
         self.I, self.F = float(path[-1]), float(F[-1])
         return F
 
@@ -336,6 +347,6 @@ class ChainModel:
 
         The tail of a dent is shallow, so a densification stop (``u_g > 0``) is not engaged there
         and ``k_e`` does not enter."""
-        ke = self.k_e if self.u_g == 0.0 else 0.0
+        ke = (self.k_e if self.u_g == 0.0 else 0.0) + (self.k_e2 if self.u_g2 == 0.0 else 0.0)
         K = ke + (self.mu * self.beta * self.k if sliding else self.k)
         return self.a / float(np.arccosh(1.0 + K / (2.0 * self.k_c)))

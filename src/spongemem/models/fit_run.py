@@ -113,28 +113,37 @@ def _punch_geometry(run, state) -> tuple[float, int]:
 
 
 def _fit_chain_multistart(depth, force, block, Ic, geometry):
-    """Chain fit (free: k, k_c, mu_f, mu_beta, k_e, u_g) from a small grid of physical starts:
-    the block's stiffness and friction shared over the punched blocks, coupling from strong to
-    weak, a densification stop at a fraction of the deepest indentation.  Best rms wins."""
+    """Chain fit from a grid of physical starts: the block's stiffness and friction shared
+    over the punched blocks, coupling from strong to weak, densification stops at fractions of
+    the deepest indentation. Two variants: one stop (free: k, k_c, mu_f, mu_beta, k_e, u_g)
+    and two stops (+ k_e2, u_g2, a two-knot densification law); the lower AIC wins
+    (n ln(RSS / n) + 2 p), so the second stop is kept only when the data ask for it."""
     a, n_punch = geometry
     k = max(block.values["k"], 1e-9) / n_punch
     mu_f = max(block.values["mu_f"], 1e-9) / n_punch
-    best = None
+    n = sum(np.size(d) for d in depth)
+    best, best_aic = None, math.inf
+    knots = [((ug,), CHAIN_FREE) for ug in (0.3, 0.6, 0.9)] + \
+        [((ug, ug2), CHAIN_FREE + ("k_e2", "u_g2")) for ug in (0.3, 0.6) for ug2 in (0.8, 0.95)]
     for kc in (1.0, 5.0, 25.0):
         for mu_beta in (0.05, 0.4):
-            for ug in (0.3, 0.6, 0.9):
+            for ugs, free in knots:
                 start = {"k": k, "k_c": kc * k, "mu_f": mu_f, "mu_beta": mu_beta, "k_e": k,
-                         "u_g": ug * Ic, "n_blocks": 2 * n_punch + 31, "n_punch": n_punch,
+                         "u_g": ugs[0] * Ic, "n_blocks": 2 * n_punch + 31, "n_punch": n_punch,
                          "a": a}
+                if len(ugs) == 2:
+                    start.update({"k_e2": 2 * k, "u_g2": ugs[1] * Ic})
                 try:
-                    r = fit_chain(depth, force, start, free=CHAIN_FREE)
+                    r = fit_chain(depth, force, start, free=free)
                 except (ValueError, RuntimeError):      # a start outside mu*beta < 1 etc.
                     continue
-                if best is None or r.rms < best.rms:
-                    best = r
+                aic = n * math.log(max(r.rms, 1e-300) ** 2) + 2 * len(free)
+                if aic < best_aic:
+                    best, best_aic = r, aic
     if best is None:
         raise InputError("model", "the chain fit failed from every start")
-    best.notes.append(f"best of a grid of starts; a = {a:.4g} m, {n_punch} blocks under the punch")
+    best.notes.append(f"best AIC of a grid of starts ({'two stops' if 'k_e2' in best.free else 'one stop'}); "
+                      f"a = {a:.4g} m, {n_punch} blocks under the punch")
     return best
 
 
