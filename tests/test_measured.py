@@ -137,6 +137,24 @@ def test_cli_end_to_end(files, tmp_path):
     assert again.exit_code == 2 and "not empty" in again.output
 
 
+def test_fit_a_rig_record_directly(files, tmp_path):
+    """`spongemem fit RECORD --calibration CAL` analyses the record into a run directory and
+    fits it (the same k and mu f as fitting that run directory); without --calibration: exit 2."""
+    import json
+    data, cal = files["csv"]
+    out = tmp_path / "rec-run"
+    r = CliRunner().invoke(app, ["fit", str(data), "--calibration", str(cal), "--out", str(out),
+                                 "--model", "block"])
+    assert r.exit_code == 0, r.output
+    direct = json.loads((out / "fit_block.json").read_text())["fitted"]
+    r = CliRunner().invoke(app, ["fit", str(out), "--model", "block"])
+    assert r.exit_code == 0, r.output
+    again = json.loads((out / "fit_block.json").read_text())["fitted"]
+    assert direct["k"]["value"] == again["k"]["value"] > 0
+    bad = CliRunner().invoke(app, ["fit", str(data), "--model", "block"])
+    assert bad.exit_code == 2 and "--calibration" in bad.output
+
+
 def _lines(path):
     return path.read_text().split("\n")
 

@@ -212,14 +212,36 @@ def init(path: Path = typer.Argument(Path("spongemem.toml"), help="Where to writ
 
 
 @app.command()
-def fit(run_dir: Path = typer.Argument(..., help="A run directory (simulated or analysed)."),
+def fit(run_dir: Path = typer.Argument(..., help="A run directory (simulated or analysed), or a "
+                                        "measured rig record (then --calibration)."),
         model: str = typer.Option("chain", help="block, chain or preisach."),
         gamma: float = typer.Option(None, help="Fit the cycles at this strain (default: the largest)."),
         mu: float = typer.Option(None, help="... and this friction coefficient (default: the largest)."),
-        indenter: str = typer.Option(None, help="Indenter name (default: the first).")):
-    """Fit a reduced model to the F-I loops of a run; writes fit_MODEL.json and plots/fit_MODEL.png."""
+        indenter: str = typer.Option(None, help="Indenter name (default: the first)."),
+        calibration: Path = typer.Option(None, "--calibration",
+                                         help="For a rig record: its calibration TOML (as for analyse)."),
+        out: Path = typer.Option(None, "--out", help="For a rig record: the run directory to analyse "
+                                 "it into (default: RECORD's name + '-run' beside it).")):
+    """Fit a reduced model to the F-I loops of a run; writes fit_MODEL.json and plots/fit_MODEL.png.
+    A rig record is first analysed (as `spongemem analyse`) into a run directory."""
     from spongemem.models.fit_run import fit_run, write_fit
     from spongemem.results.rundir import load_run
+
+    if run_dir.is_file():
+        from spongemem.data import analyse_file
+        from spongemem.data.output import check_out, write_run
+
+        if calibration is None:
+            _fail(f"--calibration: needed to fit the rig record {run_dir}", 2)
+        dest = out or run_dir.with_name(run_dir.stem + "-run")
+        try:
+            check_out(dest, False)
+            rec, cfg, an = analyse_file(run_dir, calibration)
+            write_run(an, rec, cfg, dest)
+        except InputError as exc:
+            _fail(str(exc), 2)
+        _plot(dest)
+        run_dir = dest
 
     if not (run_dir / "summary.json").is_file() or not (run_dir / "results.h5").is_file():
         _fail(f"run_dir: {run_dir} is not a run directory (summary.json and results.h5 needed)", 2)
