@@ -1,11 +1,11 @@
 """The paper's claims on a small network (the demo shows them on the default one).
 
-Status (measured with seed 1): claims 1 and 2 hold (elastic I_d/I_c = 0.001, 0.004; plastic
-0.344, 0.371). Claim 3 does NOT hold and is marked strict xfail, so the suite records the defect
-and turns red the day it starts to hold (remove the marker then): with rod-rod mu = 0 the dent
-is 0.297, 0.274 of I_c. Over 5 seeds on a 10 x 4 network with a 2 l punch the frictionless
-dent is still about half the frictional one (0.06 +- 0.04 vs 0.10 +- 0.04 at I_c = 2 l): the
-packed, buckled network stores dents by snap-through alone (see the closing notes).
+Status (measured with seed 1): claims 1 and 2 hold (elastic I_d/I_c = 0.001, 0.001; plastic
+0.137, 0.312). Claim 3 does NOT hold on this network and is marked strict xfail, so the suite
+records it and turns red the day it starts to hold (remove the marker then): with rod-rod
+mu = 0 the dent is 0.222, 0.221 of I_c. The punch (3 l) covers most of the compressed sample
+(about 4 l between the plates), whose plates keep mu = 0.5. On the demo's 10 x 5 network with
+a 4 l punch claim 3 holds since the contact fix (mu = 0: -0.09, -0.06; mu = 0.5: 0.08-0.13).
 """
 import pytest
 
@@ -52,8 +52,8 @@ def test_plastic_state_keeps_the_dent(plastic):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.30 and 0.27 "
-                   "of I_c (plate friction and re-buckling)")
+@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.22 and 0.22 "
+                   "of I_c on this narrow sample (punch 3 l between plates 4 l apart)")
 def test_friction_is_the_cause(tmp_path, plastic):
     frictionless = _ratios(tmp_path, "frictionless", 0.6, 0.0)
     for v0, v in zip(frictionless, plastic):
@@ -65,7 +65,7 @@ def test_friction_is_the_cause(tmp_path, plastic):
 def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
     """Issue 4: the frictional block chain (stick-slip, coupling, confinement gain,
     densification stops) fits the network's plastic F-I loops with a residual far below the
-    paper's single block (measured: 3.9 % vs 12.5 % of F_max)."""
+    paper's single block (measured: 3.6 % vs 12.2 % of F_max)."""
     from spongemem.models.fit_run import fit_run
     from spongemem.results.rundir import load_run
 

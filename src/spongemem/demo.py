@@ -49,9 +49,14 @@ GEOMETRY_NOTE = """\
 ### Why this geometry
 
 The demo uses a 10 x 5 honeycomb with one rod family vertical (`orientation = "y"`),
-l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. Single-seed probes of
-I_d(surface)/I_c at gamma = 0.6 (P2 to 1, 2, 3 l or 2, 3 l), rod-rod mu = 0.5 vs 0 (plates,
-floor and indenter mu = 0.5):
+l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. It was chosen from
+single-seed probes of I_d(surface)/I_c at gamma = 0.6 (P2 to 1, 2, 3 l or 2, 3 l), rod-rod
+mu = 0.5 vs 0 (plates, floor and indenter mu = 0.5). They were measured with the earlier
+rod-rod contact rule, which took only the closest segment of a rod: its force flipped
+direction in the crook of a bend, FIRE chattered there, and the frictionless controls kept
+spurious dents. Since the fix (every segment with an interior closest point, and convex
+corners once) the demo's frictionless control springs back (claim 3 holds on it); the table
+is kept as the record of the choice:
 
 | network | indenter | mu = 0.5 | mu = 0 |
 |---|---|---|---|
@@ -63,9 +68,8 @@ floor and indenter mu = 0.5):
 | honeycomb x, r/l = 0.16, 10 x 4 | round 3 l | 0.07, 0.04, 0.03 | 0.01, 0.01, 0.03 |
 | Voronoi, r/l = 0.12, 10 x 6 | round 3 l | 0.02, 0.01, 0.06 | - |
 
-Only the vertical-family honeycomb with thick struts keeps dents of more than 0.1 I_c, so the
-demo uses it. Its frictionless control also keeps dents: at gamma = 0.6 the struts are packed
-(rod area fraction 0.7-0.95 over the height) and buckled, and the network has many stable
-configurations without friction, so a dent can be stored by snap-through alone. Which one a
-cycle ends in changes with perturbations as small as the recording interval, so single runs
-scatter by 0.1-0.3 I_c; compare states over seeds (`spongemem sweep ... --seeds N`)."""
+Only the vertical-family honeycomb with thick struts kept dents of more than 0.1 I_c. At
+gamma = 0.6 its struts are packed (rod area fraction 0.7-0.9 over the height) and buckled;
+which stable configuration a cycle ends in changes with perturbations as small as the
+recording interval, so single runs scatter by about 0.1 I_c: compare states over seeds
+(`spongemem sweep ... --seeds N`)."""

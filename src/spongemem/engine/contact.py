@@ -130,10 +130,13 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
 
     In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
     is node-against-rod: each node n meets each nearby piece of another rod (a run of
-    consecutive segments in n's sorted Verlet row) once, at the closest point of that piece.
-    The tangential spring moves with the closest point from segment to segment along the piece.
-    A touch whose closest point is a node m of the piece is left to m when m reaches n's rod
-    between nodes, and is a node-node touch counted once (from the lower node index) otherwise.
+    consecutive segments in n's sorted Verlet row) at every segment whose closest point to n is
+    interior, and at every convex corner of the piece once (its end caps included): a node
+    sliding round a corner keeps its contact, and a node in the crook of a bend touches both
+    sides (taking only the closest segment of the piece flips the normal between the two there,
+    and FIRE chatters). A touch whose closest point is a node m of the piece is left to m when m
+    reaches n's rod between nodes, and is a node-node touch counted once (from the lower node
+    index) otherwise. The tangential spring moves with the contact round a corner.
     """
     ktr, mus, muk, gfrac = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD]
     for n in range(lo, hi):
@@ -149,51 +152,67 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
             f = e + 1
             while f < e1 and nb_j[f] == nb_j[f - 1] + 1 and seg_rod[nb_j[f]] == r0:
                 f += 1
-            best, eb, tb, eh = 1e300, -1, 0.0, -1
+            # one contact per segment whose closest point is interior, one per convex corner
+            # (counted from the segment before it), a piece's end caps once: continuous in
+            # the positions, and a node in the crook of a bend touches both sides
+            t_next = point_seg_param(xn, yn, x[seg[nb_j[e], 0], 0], x[seg[nb_j[e], 0], 1],
+                                     x[seg[nb_j[e], 1], 0], x[seg[nb_j[e], 1], 1])
             for q in range(e, f):
-                if hist_st[q] != 0:
-                    eh = q
                 j = nb_j[q]
                 c, d = seg[j, 0], seg[j, 1]
-                ex, ey = x[d, 0] - x[c, 0], x[d, 1] - x[c, 1]
-                t = point_seg_param(xn, yn, x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-                dx = xn - x[c, 0] - t * ex
-                dy = yn - x[c, 1] - t * ey
-                dd = dx * dx + dy * dy
-                if dd < best:
-                    best, eb, tb = dd, q, t
-            dcb = nb_p[eb, NB_DC] if eb >= 0 else 0.0
-            count = eb >= 0 and best < dcb * dcb
-            if count and (tb <= 0.0 or tb >= 1.0):
-                j = nb_j[eb]
-                m = seg[j, 0] if tb <= 0.0 else seg[j, 1]
-                for sgm in (i, other):
-                    if sgm < 0:
-                        continue
-                    p0, p1 = seg[sgm, 0], seg[sgm, 1]
-                    tt = point_seg_param(x[m, 0], x[m, 1], x[p0, 0], x[p0, 1], x[p1, 0],
-                                         x[p1, 1])
-                    if 0.0 < tt < 1.0:
-                        ex = x[m, 0] - x[p0, 0] - tt * (x[p1, 0] - x[p0, 0])
-                        ey = x[m, 1] - x[p0, 1] - tt * (x[p1, 1] - x[p0, 1])
-                        if ex * ex + ey * ey < dcb * dcb:
-                            count = False   # m meets n's rod between nodes: m's contact
-                if count and m < n:
-                    count = False           # node-node: counted from the lower index
-            if count:
-                if eh >= 0 and eh != eb:    # the closest point moved to another segment
-                    hist_xi[eb] = hist_xi[eh]
-                    hist_st[eb] = hist_st[eh]
-                    hist_xi[eh] = 0.0
-                    hist_st[eh] = 0
-                j = nb_j[eb]
-                kn = nb_p[eb, NB_KN]
-                _node_seg(x, xp, v, n, seg[j, 0], seg[j, 1], tb, eb, i, j, kn, ktr * kn,
-                          nb_p[eb, NB_GN], nb_p[eb, NB_GT], mus, muk, dcb, gfrac, hist_xi,
-                          hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
-            elif eh >= 0:
-                hist_xi[eh] = 0.0
-                hist_st[eh] = 0
+                t = t_next
+                if q + 1 < f:
+                    c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
+                    t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
+                if t <= 0.0 and q > e:
+                    active = False          # the corner at c belongs to the segment before
+                elif t >= 1.0 and q + 1 < f:
+                    active = t_next <= 0.0  # convex corner at d: counted here
+                else:
+                    active = True
+                dcq = nb_p[q, NB_DC]
+                if active:
+                    dx = xn - x[c, 0] - t * (x[d, 0] - x[c, 0])
+                    dy = yn - x[c, 1] - t * (x[d, 1] - x[c, 1])
+                    active = dx * dx + dy * dy < dcq * dcq
+                if active and (t <= 0.0 or t >= 1.0):
+                    # closest at a node m (a corner or an end cap): if m touches n's rod between
+                    # nodes that is m's contact; a node-node touch is counted once, from the
+                    # lower index. Both switches happen where the two overlaps agree.
+                    m = c if t <= 0.0 else d
+                    for sgm in (i, other):
+                        if sgm < 0:
+                            continue
+                        p0, p1 = seg[sgm, 0], seg[sgm, 1]
+                        tt = point_seg_param(x[m, 0], x[m, 1], x[p0, 0], x[p0, 1], x[p1, 0],
+                                             x[p1, 1])
+                        if 0.0 < tt < 1.0:
+                            ex = x[m, 0] - x[p0, 0] - tt * (x[p1, 0] - x[p0, 0])
+                            ey = x[m, 1] - x[p0, 1] - tt * (x[p1, 1] - x[p0, 1])
+                            if ex * ex + ey * ey < dcq * dcq:
+                                active = False
+                    if active and m < n:
+                        active = False
+                if not active:
+                    if hist_st[q] != 0 and not (q + 1 < f and hist_st[q + 1] == 0
+                                                and t >= 1.0 and t_next > 0.0):
+                        hist_xi[q] = 0.0
+                        hist_st[q] = 0
+                    elif hist_st[q] != 0:   # the contact rounds the corner onto segment q + 1
+                        hist_xi[q + 1] = hist_xi[q]
+                        hist_st[q + 1] = hist_st[q]
+                        hist_xi[q] = 0.0
+                        hist_st[q] = 0
+                    continue
+                if hist_st[q] == 0 and t >= 1.0 and q + 1 < f and hist_st[q + 1] != 0:
+                    hist_xi[q] = hist_xi[q + 1]         # back round the corner from q + 1
+                    hist_st[q] = hist_st[q + 1]
+                    hist_xi[q + 1] = 0.0
+                    hist_st[q + 1] = 0
+                kn = nb_p[q, NB_KN]
+                _node_seg(x, xp, v, n, c, d, t, q, i, j, kn, ktr * kn, nb_p[q, NB_GN],
+                          nb_p[q, NB_GT], mus, muk, dcq, gfrac, hist_xi, hist_st, fb, st, dt,
+                          min(seg_r[i], seg_r[j]))
             e = f
 
 
