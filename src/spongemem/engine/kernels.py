@@ -44,6 +44,17 @@ def atan2_fast(y, x):
     return math.atan2(y, x)
 
 
+@njit(cache=True, inline="always")
+def hinge_gradient(e1x, e1y, e2x, e2y):
+    """d(theta)/dx of the three nodes a, b, c of a hinge with edges e1 = b - a, e2 = c - b
+    (1/m): (gax, gay, gbx, gby, gcx, gcy), from perp(e) = (-e_y, e_x)."""
+    i1 = 1.0 / (e1x * e1x + e1y * e1y)
+    i2 = 1.0 / (e2x * e2x + e2y * e2y)
+    gax, gay = -e1y * i1, e1x * i1
+    gcx, gcy = -e2y * i2, e2x * i2
+    return gax, gay, -gax - gcx, -gay - gcy, gcx, gcy
+
+
 @njit(cache=True)
 def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
     es = 0.0
@@ -80,12 +91,7 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
         cs, sn = th0[q, 0], th0[q, 1]
         rx, ry = cs * e1x - sn * e1y, sn * e1x + cs * e1y
         dth = atan2_fast(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
-        i1 = 1.0 / (e1x * e1x + e1y * e1y)
-        i2 = 1.0 / (e2x * e2x + e2y * e2y)
-        # d(theta)/dx for the three nodes (perp(e) = (-e_y, e_x))
-        gax, gay = -e1y * i1, e1x * i1
-        gcx, gcy = -e2y * i2, e2x * i2
-        gbx, gby = -gax - gcx, -gay - gcy
+        gax, gay, gbx, gby, gcx, gcy = hinge_gradient(e1x, e1y, e2x, e2y)
         rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
             + gcx * v[c, 0] + gcy * v[c, 1]
         M = kb[q] * dth + cb[q] * rate

@@ -22,8 +22,9 @@ import math
 import numpy as np
 from numba import njit
 
-from spongemem.engine.integrate import DONE, GUARD, REBUILD, _book, _guarded, _move_bodies
-from spongemem.engine.kernels import compute_forces
+from spongemem.engine.integrate import (DONE, GUARD, REBUILD, _book, _guarded, _move_bodies,
+                                        power)
+from spongemem.engine.kernels import compute_forces, hinge_gradient
 
 
 @njit(cache=True)
@@ -42,11 +43,10 @@ def _gradients(x, seg, hinge):
         a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
         e1x, e1y = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
         e2x, e2y = x[c, 0] - x[b, 0], x[c, 1] - x[b, 1]
-        i1 = 1.0 / (e1x * e1x + e1y * e1y)
-        i2 = 1.0 / (e2x * e2x + e2y * e2y)
-        g[q, 0, 0], g[q, 0, 1] = -e1y * i1, e1x * i1
-        g[q, 2, 0], g[q, 2, 1] = -e2y * i2, e2x * i2
-        g[q, 1, 0], g[q, 1, 1] = -g[q, 0, 0] - g[q, 2, 0], -g[q, 0, 1] - g[q, 2, 1]
+        gax, gay, gbx, gby, gcx, gcy = hinge_gradient(e1x, e1y, e2x, e2y)
+        g[q, 0, 0], g[q, 0, 1] = gax, gay
+        g[q, 1, 0], g[q, 1, 1] = gbx, gby
+        g[q, 2, 0], g[q, 2, 1] = gcx, gcy
     return u, g
 
 
@@ -76,16 +76,6 @@ def _viscous_apply(v, seg, seg_c, u, hinge, h_c, g, out):
             n = hinge[q, k]
             out[n, 0] += c * rate * g[q, k, 0]
             out[n, 1] += c * rate * g[q, k, 1]
-
-
-@njit(cache=True)
-def _dot(a, b, free):
-    s = 0.0
-    for n in range(a.shape[0]):
-        for d in range(2):
-            if free[n, d]:
-                s += a[n, d] * b[n, d]
-    return s
 
 
 @njit(cache=True)
@@ -130,25 +120,25 @@ def kv_damp(x, v, free, m, seg, seg_c, hinge, h_c, dt, rtol, max_iter):
     for n in range(N):
         for d in range(2):
             r[n, d] = rhs[n, d] - (m[n] * y[n, d] + dt * Cv[n, d]) if free[n, d] else 0.0
-    bnorm = math.sqrt(_dot(rhs, rhs, free))
+    bnorm = math.sqrt(power(rhs, rhs, free))
     z = r / diag
     p = z.copy()
-    rz = _dot(r, z, free)
+    rz = power(r, z, free)
     it = 0
-    ok = math.sqrt(_dot(r, r, free)) <= rtol * bnorm
+    ok = math.sqrt(power(r, r, free)) <= rtol * bnorm
     while not ok and it < max_iter:
         _viscous_apply(p, seg, seg_c, u, hinge, h_c, g, Cv)
         Ap = np.empty((N, 2))
         for n in range(N):
             for d in range(2):
                 Ap[n, d] = m[n] * p[n, d] + dt * Cv[n, d] if free[n, d] else 0.0
-        alpha = rz / _dot(p, Ap, free)
+        alpha = rz / power(p, Ap, free)
         y += alpha * p
         r -= alpha * Ap
         it += 1
-        ok = math.sqrt(_dot(r, r, free)) <= rtol * bnorm
+        ok = math.sqrt(power(r, r, free)) <= rtol * bnorm
         z = r / diag
-        rz_new = _dot(r, z, free)
+        rz_new = power(r, z, free)
         p = z + (rz_new / rz) * p
         rz = rz_new
     for n in range(N):
@@ -165,7 +155,7 @@ def kv_damp(x, v, free, m, seg, seg_c, hinge, h_c, dt, rtol, max_iter):
 
 
 @njit(cache=True)
-def _kick_drift(dt, x, xp, v, f, free, vpres, m, x_build):
+def _drift(dt, x, xp, v, x_build):
     """x += dt v after the kick (symplectic Euler); returns the largest squared displacement
     since the list build (m^2)."""
     d2 = 0.0
@@ -206,7 +196,7 @@ def euler_kv_block(nmax, dt, kv_seg_c, kv_h_c, kv_stats, x, xp, v, f, free, vpre
         if not ok:
             kv_stats[1] += 1
         _move_bodies(pl, ind, dt)
-        d2 = _kick_drift(dt, x, xp, v, f, free, vpres, m, x_build)
+        d2 = _drift(dt, x, xp, v, x_build)
         compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                        seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                        owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
