@@ -21,3 +21,18 @@ def require(cond: bool, field: str, message: str) -> None:
     """Raise :class:`InputError` for ``field`` unless ``cond`` holds."""
     if not cond:
         raise InputError(field, message)
+
+
+def read_toml(path, field: str) -> dict:
+    """The TOML file ``path`` as a dict; a missing or unreadable file raises
+    :class:`InputError` for ``field`` (the config's name in messages)."""
+    import tomllib
+    from pathlib import Path
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(field, f"no such file: {p}")
+    try:
+        return tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(field, f"{p} is not valid TOML ({exc})") from None

@@ -38,13 +38,11 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
-from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from spongemem.errors import InputError
+from spongemem.errors import InputError, read_toml
 
 # unit -> (dimension, factor to SI); the only units a column header may carry
 UNITS = {
@@ -194,13 +192,7 @@ def parse_rig_config(data: dict, source: str = "calibration") -> RigConfig:
 def load_calibration(path, overrides: dict | None = None) -> RigConfig:
     """Read the calibration/mapping TOML; ``overrides`` ({table: {key: value}}, e.g. from CLI
     options) replace single entries before validation."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("calibration", f"no such file: {p}")
-    try:
-        data = tomllib.loads(p.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError("calibration", f"{p} is not valid TOML ({exc})") from None
+    data = read_toml(path, "calibration")
     for table, entries in (overrides or {}).items():
         data.setdefault(table, {}).update(entries)
     return parse_rig_config(data, "calibration")

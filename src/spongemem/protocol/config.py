@@ -15,13 +15,12 @@ Examples
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from spongemem.errors import InputError
+from spongemem.errors import InputError, read_toml
 
 
 class _Strict(BaseModel):
@@ -319,14 +318,7 @@ def parse_config(data: dict) -> RunConfig:
 
 def load_config(path: str | Path) -> RunConfig:
     """Read and validate a TOML config file."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("config", f"no such file: {p}")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("config", f"{p} is not valid TOML ({exc})") from None
-    return parse_config(data)
+    return parse_config(read_toml(path, "config"))
 
 
 def example_config() -> str:

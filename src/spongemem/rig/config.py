@@ -15,14 +15,13 @@ without hardware.
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from spongemem.data.calibration import RigConfig, load_calibration, parse_rig_config
-from spongemem.errors import InputError
+from spongemem.errors import InputError, read_toml
 from spongemem.protocol.config import RunConfig, parse_config
 
 class _Strict(BaseModel):
@@ -212,14 +211,7 @@ def _check(cfg: RigRunConfig) -> None:
 
 def load_rig_config(path) -> RigRunConfig:
     """Read and validate a rig config TOML file."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("config", f"no such file: {p}")
-    try:
-        data = tomllib.loads(p.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError("config", f"{p} is not valid TOML ({exc})") from None
-    return parse_rig_run_config(data, p.parent)
+    return parse_rig_run_config(read_toml(path, "config"), Path(path).parent)
 
 
 EXAMPLE = '''\
