@@ -17,3 +17,34 @@ def shipped_tables() -> str:
         if p.is_file():
             parts.append(p.read_text().replace("# ", "### ", 1))
     return "\n\n".join(parts)
+
+
+def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer=None) -> None:
+    """The command line both studies share: ``--out DIR`` (default the shipped ``results/``),
+    a header with the machine and ``sizes``, one timed Markdown row per item of ``rows`` (an
+    iterable of cell-string lists, computed as it is consumed) and ``NAME.md`` written at the
+    end, with the line ``footer(rows)`` appended when given."""
+    import argparse
+    import os
+    from pathlib import Path
+    import platform
+    import time
+
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    head = f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; {sizes}"
+    print(head, flush=True)
+    table = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    done = []
+    t0 = time.time()
+    for cells in rows:
+        done.append(cells)
+        table.append("| " + " | ".join(cells) + " |")
+        print(table[-1], f"({time.time() - t0:.0f} s)", flush=True)
+    text = [f"# {title} (`python -m spongemem.studies.{name}`)", "", head, "", *table]
+    if footer is not None:
+        text += ["", footer(done)]
+    (args.out / f"{name}.md").write_text("\n".join(text) + "\n")
+    print(f"wrote {args.out / f'{name}.md'}")

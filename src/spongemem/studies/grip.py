@@ -13,17 +13,13 @@ I_c = min(4 R, 3 l); rod-rod, plate and floor mu = 0.5.
 """
 from __future__ import annotations
 
-import argparse
 import itertools
-import os
 from pathlib import Path
-import platform
-import shutil
 import tempfile
-import time
 
 from spongemem.errors import PassThroughError
 from spongemem.protocol import parse_config, run_config
+from spongemem.studies import run_study
 
 L = 5e-4
 
@@ -51,35 +47,31 @@ def _num(cell: str) -> float:
         return float("nan")
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
-    args = ap.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    grid = list(itertools.product((0.6, 0.8), (0.5, 2.0), (0.75 * L, 1.5 * L), (0.05,)))
-    grid += [(0.6, 2.0, 1.5 * L, 0.01)]            # the slower withdrawal at the grippiest point
-    head = (f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-            f"10 x 4 honeycomb, l = {L} m, r/l = 0.16, {len(grid)} points")
-    print(head, flush=True)
-    rows = ["| gamma | indenter mu | R (mm) | I_n | I_c (mm) | F_min (mN) | F_max (mN) | "
-            "I_d surface (mm) |", "|---|---|---|---|---|---|---|---|"]
-    t0 = time.time()
+def _rows(grid):
     for g, mu, R, sp in grid:
         with tempfile.TemporaryDirectory() as tmp:
             try:
                 I_c, fmin, fmax, ids = point(g, mu, R, sp, Path(tmp) / "run")
-                cells = f"{I_c * 1e3:.3f} | {fmin * 1e3:.4g} | {fmax * 1e3:.4g} | {ids * 1e3:.3f}"
+                cells = [f"{I_c * 1e3:.3f}", f"{fmin * 1e3:.4g}", f"{fmax * 1e3:.4g}",
+                         f"{ids * 1e3:.3f}"]
             except PassThroughError as exc:       # a point that fails is reported, not fatal
-                cells = f"- | - | - | - (stopped: {str(exc).split(' came')[0]})"
-        line = f"| {g:.2f} | {mu:g} | {R * 1e3:.3f} | {sp:g} | {cells} |"
-        print(line, f"({time.time() - t0:.0f} s)", flush=True)
-        rows.append(line)
-    grip = any(_num(r.split("|")[6]) < 0 for r in rows[2:])
-    text = "\n".join([f"# Frictional grip study (`python -m spongemem.studies.grip`)", "", head, "",
-                      *rows, "", "Grip (F_min < 0) found." if grip else
-                      "No grip: the return force never goes negative anywhere in this grid."])
-    (args.out / "grip.md").write_text(text + "\n")
-    print(f"wrote {args.out / 'grip.md'}")
+                cells = ["-", "-", "-", f"- (stopped: {str(exc).split(' came')[0]})"]
+        yield [f"{g:.2f}", f"{mu:g}", f"{R * 1e3:.3f}", f"{sp:g}", *cells]
+
+
+def _verdict(rows) -> str:
+    if any(_num(r[5]) < 0 for r in rows):
+        return "Grip (F_min < 0) found."
+    return "No grip: the return force never goes negative anywhere in this grid."
+
+
+def main():
+    grid = list(itertools.product((0.6, 0.8), (0.5, 2.0), (0.75 * L, 1.5 * L), (0.05,)))
+    grid += [(0.6, 2.0, 1.5 * L, 0.01)]            # the slower withdrawal at the grippiest point
+    run_study(__doc__, "grip", "Frictional grip study",
+              f"10 x 4 honeycomb, l = {L} m, r/l = 0.16, {len(grid)} points",
+              ["gamma", "indenter mu", "R (mm)", "I_n", "I_c (mm)", "F_min (mN)", "F_max (mN)",
+               "I_d surface (mm)"], _rows(grid), _verdict)
 
 
 if __name__ == "__main__":

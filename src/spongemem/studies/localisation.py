@@ -15,14 +15,11 @@ the shipped ``results/``).
 """
 from __future__ import annotations
 
-import argparse
-import os
 from pathlib import Path
-import platform
 import tempfile
-import time
 
 from spongemem.protocol import parse_config, run_config
+from spongemem.studies import run_study
 from spongemem.results.rundir import load_run
 
 L = 5e-4
@@ -47,29 +44,20 @@ def state(gamma, work):
     return c, free
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
-    args = ap.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    head = (f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-            f"{NX} x {NY} honeycomb, l = {L} m, r/l = 0.16, flat punch 2 l, I_c = 2 l")
-    print(head, flush=True)
-    rows = ["| gamma | D paper form (mm) | D free amplitude (mm) | A / I_c | I_d/I_c | "
-            "free surface / D |", "|---|---|---|---|---|---|"]
-    t0 = time.time()
+def _rows():
     for g in (0.1, 0.6):
         with tempfile.TemporaryDirectory() as tmp:
             c, free = state(g, Path(tmp) / "run")
-        line = (f"| {g:.2f} | {c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f} | "
-                f"{c['D_free'] * 1e3:.3f} | {c['A_free'] / c['I_c']:.2f} | "
-                f"{c['I_d_surface'] / c['I_c']:.3f} | {free / c['D']:.1f} |")
-        print(line, f"({time.time() - t0:.0f} s)", flush=True)
-        rows.append(line)
-    (args.out / "localisation.md").write_text("\n".join(
-        ["# Dent localisation study (`python -m spongemem.studies.localisation`)", "", head, "", *rows])
-        + "\n")
-    print(f"wrote {args.out / 'localisation.md'}")
+        yield [f"{g:.2f}", f"{c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f}",
+               f"{c['D_free'] * 1e3:.3f}", f"{c['A_free'] / c['I_c']:.2f}",
+               f"{c['I_d_surface'] / c['I_c']:.3f}", f"{free / c['D']:.1f}"]
+
+
+def main():
+    run_study(__doc__, "localisation", "Dent localisation study",
+              f"{NX} x {NY} honeycomb, l = {L} m, r/l = 0.16, flat punch 2 l, I_c = 2 l",
+              ["gamma", "D paper form (mm)", "D free amplitude (mm)", "A / I_c", "I_d/I_c",
+               "free surface / D"], _rows())
 
 
 if __name__ == "__main__":
