@@ -160,6 +160,22 @@ def plot(run_dir: Path = typer.Argument(..., help="A run directory.")):
         _fail(f"run_dir: cannot read {run_dir} ({exc})", 2)
 
 
+def _analyse_into(data: Path, calibration: Path, out: Path, fmt: str = "auto",
+                  over: dict | None = None, force: bool = False):
+    """Analyse a rig record into the run directory ``out`` (validated before ``out`` is
+    created), then draw its plots and report."""
+    from spongemem.data import analyse_file
+    from spongemem.data.output import check_out, write_run
+
+    try:
+        check_out(out, force)
+        rec, cfg, an = analyse_file(data, calibration, fmt, over)
+        write_run(an, rec, cfg, out, replace=force)
+    except InputError as exc:
+        _fail(str(exc), 2)
+    _plot(out)
+
+
 @app.command()
 def analyse(data: Path = typer.Argument(..., help="Rig record: plain CSV or a PyMeasure results file."),
             calibration: Path = typer.Option(..., "--calibration",
@@ -177,9 +193,6 @@ def analyse(data: Path = typer.Argument(..., help="Rig record: plain CSV or a Py
             force: bool = typer.Option(False, "--force", help="Replace an existing run directory OUT.")):
     """Analyse a measured rig record DATA into the run directory OUT (same files as a simulated
     run). Everything is validated before OUT is created."""
-    from spongemem.data import analyse_file
-    from spongemem.data.output import check_out, write_run
-
     over: dict = {}
     for item in column:
         role, eq, name = item.partition("=")
@@ -190,13 +203,7 @@ def analyse(data: Path = typer.Argument(..., help="Rig record: plain CSV or a Py
                               ("processing", "smooth", smooth)):
         if value is not None:
             over.setdefault(table, {})[key] = value
-    try:
-        check_out(out, force)
-        rec, cfg, an = analyse_file(data, calibration, fmt, over)
-        write_run(an, rec, cfg, out, replace=force)
-    except InputError as exc:
-        _fail(str(exc), 2)
-    _plot(out)
+    _analyse_into(data, calibration, out, fmt, over, force)
 
 
 @app.command()
@@ -228,19 +235,10 @@ def fit(run_dir: Path = typer.Argument(..., help="A run directory (simulated or 
     from spongemem.results.rundir import load_run
 
     if run_dir.is_file():
-        from spongemem.data import analyse_file
-        from spongemem.data.output import check_out, write_run
-
         if calibration is None:
             _fail(f"--calibration: needed to fit the rig record {run_dir}", 2)
         dest = out or run_dir.with_name(run_dir.stem + "-run")
-        try:
-            check_out(dest, False)
-            rec, cfg, an = analyse_file(run_dir, calibration)
-            write_run(an, rec, cfg, dest)
-        except InputError as exc:
-            _fail(str(exc), 2)
-        _plot(dest)
+        _analyse_into(run_dir, calibration, dest)
         run_dir = dest
 
     if not (run_dir / "summary.json").is_file() or not (run_dir / "results.h5").is_file():
