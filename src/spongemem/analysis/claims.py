@@ -18,7 +18,7 @@ import math
 import numpy as np
 from scipy.signal import savgol_filter
 
-from spongemem.results.rundir import PHASES
+from spongemem.results.rundir import PHASES, cycle_series
 
 ELASTIC_MAX, PLASTIC_MIN = 0.2, 0.4
 
@@ -70,17 +70,9 @@ class _Run:
 
     def branch(self, c, phase):
         """Depth (m) and F_ind (N) of cycle ``c`` on its load or unload branch."""
-        a, b = int(self.cyc["first_record"][c]), int(self.cyc["last_record"][c]) + 1
-        k = self.indenter_column(c)
-        sel = np.asarray(self.ser["phase"][a:b]) == PHASES.index(phase)
-        d, f = self.ser["depth"][a:b, k][sel], self.ser["indenter_force"][a:b, k, 1][sel]
-        ok = np.isfinite(d) & np.isfinite(f)
+        d, f, ph = cycle_series(self.run, c)
+        ok = (ph == PHASES.index(phase)) & np.isfinite(d) & np.isfinite(f)
         return d[ok], f[ok]
-
-    def indenter_column(self, c):
-        names = [i.get("name") for i in self.run["summary"]["config"].get("indenters", [])]
-        name = str(self.cyc["indenter"][c])
-        return names.index(name) if name in names else 0
 
 
 def _elastic(r: _Run) -> Claim:

@@ -16,21 +16,14 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from spongemem.analysis.observables import dent_profile, envelopes, fit_decay, k_eff  # noqa: E402
+from spongemem.results.rundir import cycle_series  # noqa: E402
 
 plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
                      "figure.dpi": 150, "savefig.bbox": "tight"})
 
 
 def _cycle_series(run, c):
-    ser, cyc = run["series"], run["cycles"]
-    a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
-    k = _indenter_index(run, cyc["indenter"][c])
-    return ser["depth"][a:b, k], ser["indenter_force"][a:b, k, 1]
-
-
-def _indenter_index(run, name):
-    names = [i["name"] for i in run["summary"]["config"]["indenters"]]
-    return names.index(name)
+    return cycle_series(run, c)[:2]
 
 
 def _groups(run):

@@ -226,6 +226,16 @@ class RunWriter:
         self.h5.close({"compression": self.compression, **(extra_attrs or {})})
 
 
+def cycle_series(run, c):
+    """Depth (m), F_ind (N) and phase index of the records of cycle ``c`` of a loaded run, for
+    the cycle's own indenter."""
+    ser, cyc = run["series"], run["cycles"]
+    a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
+    names = [i["name"] for i in run["summary"]["config"]["indenters"]]
+    k = names.index(cyc["indenter"][c])
+    return ser["depth"][a:b, k], ser["indenter_force"][a:b, k, 1], np.asarray(ser["phase"][a:b])
+
+
 def _optional_group(h5, name) -> dict:
     try:
         return read_group(h5, name)
