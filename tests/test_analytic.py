@@ -42,10 +42,10 @@ def _rod_sim(n, clamped):
     return sim, right, inner, Pc
 
 
-def _load_at(sim, right, inner, Pc, d):
+def _load_at(sim, right, inner, Pc, d, method="fire"):
     """Axial load P (N) and inextensible end-shortening ratio at imposed shortening d*L."""
     sim.x[right, 0] = sim.network.nodes[right, 0] - d * LROD
-    res = sim.relax(ftol=1e-9 * Pc, max_iter=500_000)
+    res = sim.relax(ftol=1e-9 * Pc, max_iter=500_000, method=method)
     assert res.converged
     P = float(sim.f[right, 0].sum())
     p = sim.x[inner]
@@ -72,10 +72,11 @@ def test_euler_load_converges(clamped):
     assert errors[1] < errors[0] / 2.5 and errors[2] < errors[1] / 2.5, errors
 
 
-def test_post_buckling_elastica():
+@pytest.mark.parametrize("method", ["fire", "precon"])
+def test_post_buckling_elastica(method):
     sim, right, inner, Pc = _rod_sim(64, clamped=False)
     for d in (0.01, 0.02, 0.035, 0.05):
-        P, db = _load_at(sim, right, inner, Pc, d)
+        P, db = _load_at(sim, right, inner, Pc, d, method)
         assert abs(P / Pc / _elastica(db) - 1) < 0.005, (d, P / Pc, _elastica(db))
 
 

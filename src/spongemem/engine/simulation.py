@@ -9,6 +9,7 @@ import numpy as np
 
 from spongemem.errors import InputError, PassThroughError, require
 from spongemem.engine import integrate as ig
+from spongemem.engine import precon as pc
 from spongemem.engine import relax as rx
 from spongemem.engine.bodies import Contact, Floor, Indenter, Plate
 from spongemem.engine.kernels import (BODY0, D_FRIC, E_BEND, E_CN, E_CT, E_GRAV, E_STRETCH,
@@ -101,6 +102,7 @@ class Simulation:
         self.time = 0.0
         self.steps = 0
         self.force_evaluations = 0
+        self.precon_factorisations = 0
         b = network.thickness
         c = self.contact
         self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard])
@@ -270,7 +272,8 @@ class Simulation:
         """
         tol = float(ftol) if ftol is not None else rtol * self.force_scale
         require(tol > 0, "ftol", f"must be > 0 N, got {tol}")
-        require(method in ("dr", "fire"), "method", f"must be 'dr' or 'fire', got {method!r}")
+        require(method in ("dr", "fire", "precon"), "method",
+                f"must be 'dr', 'fire' or 'precon', got {method!r}")
         # a relaxation starts from rest; bodies that jumped are seen through their displacement
         self.v[:] = 0.0
         its = 0
@@ -278,7 +281,10 @@ class Simulation:
         self._static = True
         try:
             self._evaluate(0.0)
-            if method == "fire":
+            if method == "precon":
+                its = self._relax_precon(tol, int(max_iter))
+                loop = ()
+            elif method == "fire":
                 h = self.dt_static
                 fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
                 loop = self._loop(self._fire, int(max_iter), fs, tol)
@@ -296,6 +302,36 @@ class Simulation:
             self.v[:] = 0.0
         res = float(ig.residual(self.f, self.free))
         return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
+
+    def _relax_precon(self, tol, max_iter):
+        p = pc.FIRE_PRE
+        fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"], p["finc"],
+                       p["fdec"], p["alpha0"], p["falpha"], 0.0, 0.0,
+                       pc.MAX_STEP * float(self.model.seg_r.min()), 0.0, 0.0])
+        N = self.model.n_nodes
+        a, x_mass, vzero = np.zeros((N, 2)), self.x.copy(), np.zeros((N, 2))
+        pre = pc.Preconditioner(self.free)
+        md, nl = self.model, self.neighbors
+        its = 0
+        self.last_code = pc.REFRESH
+        while self.last_code == pc.REFRESH:
+            pl, mu_pl, ind, mu_in = self._pack()
+            pre.refresh(*pc.stiffness_triplets(
+                self.x, pc.MARGIN * self.mass_skin, self.cp, mu_pl, mu_in, md.seg, md.seg_k,
+                md.seg_l0, md.hinge, md.h_k, nl.ptr, nl.j, nl.p, md.seg_r, md.seg_E,
+                md.node_r, md.node_E, pl, ind), 2 * N)
+            x_mass[:] = self.x
+            fs[10], fs[11], fs[13], fs[14] = 0.0, 0.0, 0.0, pre.payback
+            for done in self._loop(self._fire_pre, max_iter - its, fs, tol, a, x_mass, vzero,
+                                   pre):
+                its += done
+        self.precon_factorisations += pre.factorisations
+        return its
+
+    def _fire_pre(self, n, fs, tol, a, x_mass, vzero, pre, x, xp, v, f, free, *args):
+        return pc.fire_pre_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
+                                 0.5 * self.skin, self.acc, a, x_mass, self.mass_skin, vzero,
+                                 pre.idx, pre.work, *pre.factors, *args)
 
     def _fire_dr(self, n, fs, tol, x, xp, v, f, free, *args):
         return rx.fire_dr_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,

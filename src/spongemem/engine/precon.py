@@ -1,0 +1,328 @@
+"""Quasi-static relaxation: FIRE preconditioned by a sparse factorisation of the stiffness.
+
+The soft bending modes of a rod network are many orders of magnitude softer than the stretching
+of its short segments, so any explicit relaxation (damped dynamics, FIRE, dynamic relaxation
+with diagonal masses) needs a number of force evaluations that grows with the ratio of the
+sample size to the segment length. Here FIRE runs on the preconditioned force ``a = P^-1 f``
+(as in Packwood et al., J. Chem. Phys. 144, 164109, 2016), with ``P`` a positive definite
+approximation of the stiffness at the current state, assembled element by element and factorised
+by SuperLU (scipy): stretching (with its geometric part where the segment is in tension),
+bending (Gauss-Newton part), and every rod-rod or body contact closer than its contact distance
+plus a margin, normal and, where friction can stick, tangential. With ``P`` equal to the
+stiffness every mode has unit frequency in the fictitious time, so the relaxation needs tens of
+evaluations instead of thousands; ``P`` is refreshed when a node has moved by half the margin
+(contacts may have opened or closed) or when FIRE keeps stepping uphill.
+
+What the relaxation preserves is what :mod:`spongemem.engine.relax` describes: only the end
+state is physical, forces are taken at rest, the tangential springs see the true increments of
+relative displacement along the relaxation path, and bodies hold still.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.sparse.linalg import splu
+
+from spongemem.engine.geometry import point_rect, point_seg_param
+from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
+from spongemem.engine.kernels import CP_KN, CP_KT, compute_forces, hinge_gradient
+from spongemem.engine.neighbors import NB_DC, NB_KN
+
+# FIRE 2.0 parameters in preconditioned fictitious time (unit frequency when P = K)
+FIRE_PRE = {"dt0": 0.2, "dtmax": 1.5, "dtmin": 1e-3, "nmin": 3.0, "finc": 1.1, "fdec": 0.5,
+            "alpha0": 0.1, "falpha": 0.99}
+# relative diagonal shift: keeps P definite where a body-free mode has no stiffness
+SHIFT = 1e-8
+# block return code: P should be rebuilt
+REFRESH = 4
+# FIRE steps uphill this many times on one P: refresh it
+UPHILL_REFRESH = 3
+# a refresh for moved nodes waits this many iterations per unit of fill per degree of freedom
+PAYBACK = 0.35
+# largest move of a node in one iteration, in units of the smallest rod radius
+MAX_STEP = 0.1
+# contacts closer than their contact distance plus this fraction of the mass skin enter P:
+# a wider margin makes nodes that are about to touch needlessly stiff
+MARGIN = 0.3
+
+
+@njit(cache=True, inline="always")
+def _put(rows, cols, vals, k, i, j, v):
+    rows[k] = i
+    cols[k] = j
+    vals[k] = v
+    return k + 1
+
+
+@njit(cache=True)
+def _outer(rows, cols, vals, k, nodes, w, nx, ny, s):
+    """Add s (w (x) n)(w (x) n)^T over the nodes ``nodes`` with weights ``w``."""
+    for p in range(nodes.shape[0]):
+        for q in range(nodes.shape[0]):
+            c = s * w[p] * w[q]
+            ip, iq = 2 * nodes[p], 2 * nodes[q]
+            k = _put(rows, cols, vals, k, ip, iq, c * nx * nx)
+            k = _put(rows, cols, vals, k, ip, iq + 1, c * nx * ny)
+            k = _put(rows, cols, vals, k, ip + 1, iq, c * ny * nx)
+            k = _put(rows, cols, vals, k, ip + 1, iq + 1, c * ny * ny)
+    return k
+
+
+@njit(cache=True)
+def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, h_k, nb_ptr,
+                       nb_j, nb_p, seg_r, seg_E, node_r, node_E, pl, ind):
+    """COO triplets (rows, cols, values in N/m) of a positive semi-definite approximation of the
+    stiffness at ``x``: see the module docstring. Degrees of freedom are ``2 node + axis``."""
+    N, S, H = x.shape[0], seg.shape[0], hinge.shape[0]
+    E = nb_j.shape[0]
+    P, K = pl.shape[0], ind.shape[0]
+    cap = 16 * S + 36 * H + 2 * 36 * E + 2 * 4 * N * P + 2 * K * (32 * S + 4 * N) + 2 * N
+    rows = np.empty(cap, np.int64)
+    cols = np.empty(cap, np.int64)
+    vals = np.empty(cap)
+    k = 0
+    two = np.empty(2, np.int64)
+    three = np.empty(3, np.int64)
+    w2 = np.empty(2)
+    w3 = np.empty(3)
+    w2[0], w2[1] = 1.0, -1.0
+    one = np.empty(1, np.int64)
+    w1 = np.ones(1)
+    for q in range(S):
+        a, b = seg[q, 0], seg[q, 1]
+        dx, dy = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+        L = math.sqrt(dx * dx + dy * dy)
+        ux, uy = dx / L, dy / L
+        two[0], two[1] = a, b
+        k = _outer(rows, cols, vals, k, two, w2, ux, uy, seg_k[q])
+        T = seg_k[q] * (L - seg_l0[q])
+        if T > 0.0:       # geometric stiffness of a taut segment, across it
+            k = _outer(rows, cols, vals, k, two, w2, -uy, ux, T / L)
+    for q in range(H):
+        a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
+        gax, gay, gbx, gby, gcx, gcy = hinge_gradient(x[b, 0] - x[a, 0], x[b, 1] - x[a, 1],
+                                                      x[c, 0] - x[b, 0], x[c, 1] - x[b, 1])
+        g = (gax, gay, gbx, gby, gcx, gcy)
+        nd = (a, a, b, b, c, c)
+        for p in range(6):
+            for r in range(6):
+                k = _put(rows, cols, vals, k, 2 * nd[p] + p % 2, 2 * nd[r] + r % 2,
+                         h_k[q] * g[p] * g[r])
+    kt = cp[CP_KT]
+    for n in range(N):
+        for e in range(nb_ptr[n], nb_ptr[n + 1]):
+            j = nb_j[e]
+            c, d = seg[j, 0], seg[j, 1]
+            t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
+            dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
+            dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+            lim = nb_p[e, NB_DC] + margin
+            dd = dx * dx + dy * dy
+            if dd >= lim * lim or dd <= 0.0:
+                continue
+            r = math.sqrt(dd)
+            three[0], three[1], three[2] = n, c, d
+            w3[0], w3[1], w3[2] = 1.0, -(1.0 - t), -t
+            kn = nb_p[e, NB_KN]
+            k = _outer(rows, cols, vals, k, three, w3, dx / r, dy / r, kn)
+            if cp[3] > 0.0:
+                k = _outer(rows, cols, vals, k, three, w3, -dy / r, dx / r, kt * kn)
+    for n in range(N):
+        kw = 2.0 * cp[CP_KN] * node_E[n]
+        one[0] = n
+        for p in range(P):
+            gap = (x[n, 0] - pl[p, 0]) * pl[p, 2] + (x[n, 1] - pl[p, 1]) * pl[p, 3]
+            if gap < node_r[n] + margin:
+                k = _outer(rows, cols, vals, k, one, w1, pl[p, 2], pl[p, 3], kw)
+                if pl_mu[p, 0] > 0.0:
+                    k = _outer(rows, cols, vals, k, one, w1, -pl[p, 3], pl[p, 2], kt * kw)
+    for kk in range(K):
+        cx, cy, size = ind[kk, 1], ind[kk, 2], ind[kk, 3]
+        fric = ind_mu[kk, 0] > 0.0
+        for i in range(S):
+            a, b = seg[i, 0], seg[i, 1]
+            for slot in range(2):
+                if ind[kk, 0] == 0.0:
+                    if slot == 1:
+                        break
+                    px, py, rad = cx, cy, size + seg_r[i]
+                else:
+                    px, py, rad = cx - size if slot == 0 else cx + size, cy, seg_r[i]
+                t = point_seg_param(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+                nx = x[a, 0] + t * (x[b, 0] - x[a, 0]) - px
+                ny = x[a, 1] + t * (x[b, 1] - x[a, 1]) - py
+                dist = math.sqrt(nx * nx + ny * ny)
+                if dist >= rad + margin or dist <= 0.0:
+                    continue
+                two[0], two[1] = a, b
+                w2[0], w2[1] = 1.0 - t, t
+                kn = 2.0 * cp[CP_KN] * seg_E[i]
+                k = _outer(rows, cols, vals, k, two, w2, nx / dist, ny / dist, kn)
+                if fric:
+                    k = _outer(rows, cols, vals, k, two, w2, -ny / dist, nx / dist, kt * kn)
+        w2[0], w2[1] = 1.0, -1.0
+        if ind[kk, 0] != 1.0:
+            continue
+        for n in range(N):
+            qx, qy = point_rect(x[n, 0], x[n, 1], cx - size, cy, cx + size, cy + ind[kk, 4])
+            nx, ny = x[n, 0] - qx, x[n, 1] - qy
+            dist = math.sqrt(nx * nx + ny * ny)
+            if dist >= node_r[n] + margin or dist <= 0.0:
+                continue
+            one[0] = n
+            kn = 2.0 * cp[CP_KN] * node_E[n]
+            k = _outer(rows, cols, vals, k, one, w1, nx / dist, ny / dist, kn)
+            if fric:
+                k = _outer(rows, cols, vals, k, one, w1, -ny / dist, nx / dist, kt * kn)
+    return rows[:k], cols[:k], vals[:k]
+
+
+class Preconditioner:
+    """``P^-1`` over the free degrees of freedom of a simulation: SuperLU factors of ``P``
+    (``Pr P Pc = L U``) as plain arrays, so that :func:`fire_pre_block` solves in numba."""
+
+    def __init__(self, free: np.ndarray):
+        self.idx = np.flatnonzero(free.ravel())
+        self.factors = None
+        self.factorisations = 0
+        self.payback = 0
+        self.work = np.zeros(self.idx.size)
+
+    def refresh(self, rows, cols, vals, ndof):
+        A = sp.csc_matrix((vals, (rows, cols)), shape=(ndof, ndof))[self.idx][:, self.idx]
+        d = A.diagonal()
+        shift = SHIFT * float(d.max()) if d.size else 1.0
+        # a DOF no element reaches (an isolated node) gets the shift alone
+        A = (A + sp.diags(np.where(d > 0, 0.0, 1.0) + shift)).tocsc()
+        # minimum degree on A^T A gave the least fill on honeycombs (half of that of the
+        # default COLAMD)
+        lu = splu(A, permc_spec="MMD_ATA")
+        L, U = lu.L.tocsc(), lu.U.tocsc()
+        L.sort_indices()
+        U.sort_indices()
+        self.factors = (lu.perm_r.astype(np.int64), lu.perm_c.astype(np.int64),
+                        L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data,
+                        U.indptr.astype(np.int64), U.indices.astype(np.int64), U.data)
+        self.factorisations += 1
+        # iterations a factorisation costs, from its fill (deterministic, unlike a timing)
+        self.payback = int(PAYBACK * (L.nnz + U.nnz) / max(1, self.idx.size))
+
+    def solve(self, f: np.ndarray, out: np.ndarray) -> None:
+        """out = P^-1 f over the free degrees of freedom, 0 elsewhere (m)."""
+        lu_solve(f, out, self.idx, self.work, *self.factors)
+
+
+@njit(cache=True)
+def lu_solve(f, out, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux):
+    """out = P^-1 f from the factors of ``Pr P Pc = L U`` (CSC, sorted rows), over the degrees
+    of freedom ``idx`` of the (N, 2) arrays f and out."""
+    n = idx.shape[0]
+    for i in range(n):
+        k = idx[i]
+        z[perm_r[i]] = f[k // 2, k % 2]
+    for j in range(n):            # L, lower triangular, diagonal first in each column
+        zj = z[j] / Lx[Lp[j]]
+        z[j] = zj
+        for q in range(Lp[j] + 1, Lp[j + 1]):
+            z[Li[q]] -= Lx[q] * zj
+    for j in range(n - 1, -1, -1):   # U, upper triangular, diagonal last in each column
+        zj = z[j] / Ux[Up[j + 1] - 1]
+        z[j] = zj
+        for q in range(Up[j], Up[j + 1] - 1):
+            z[Ui[q]] -= Ux[q] * zj
+    out[:, :] = 0.0
+    for i in range(n):
+        k = idx[i]
+        out[k // 2, k % 2] = z[perm_c[i]]
+
+
+@njit(cache=True)
+def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a, x_mass,
+                   margin, vzero, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux,
+                   fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
+                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+                   pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
+    """FIRE 2.0 on the preconditioned force ``a = P^-1 f`` (m) with the forces taken at rest,
+    for up to ``nmax`` iterations. ``fs`` = [dt, alpha, n_positive, dt_max, dt_min, n_min,
+    f_inc, f_dec, alpha0, f_alpha, uphill_count, moved, max_step, since, payback] is the
+    persistent state: ``moved`` is set when a node has moved by half of ``margin`` (m) since
+    ``x_mass``, the state ``P`` was built at; ``max_step`` (m) caps any node's move in one
+    iteration; ``since`` counts the iterations on this ``P``. Returns (evaluations, code) as
+    the other blocks do, and REFRESH when ``P`` should be rebuilt: after ``UPHILL_REFRESH``
+    uphill steps on it, or when a node has moved and ``payback`` iterations have passed."""
+    N = x.shape[0]
+    dt, alpha, npos, dtmax, dtmin = fs[0], fs[1], fs[2], fs[3], fs[4]
+    nmin, finc, fdec, alpha0, falpha = fs[5], fs[6], fs[7], fs[8], fs[9]
+    hm2 = 0.25 * margin * margin
+    for it in range(nmax):
+        if residual(f, free) < ftol:
+            fs[0], fs[1], fs[2] = dt, alpha, npos
+            return it, DONE
+        if fs[10] >= UPHILL_REFRESH or (fs[11] > 0.0 and fs[13] >= fs[14]):
+            fs[0], fs[1], fs[2] = dt, alpha, npos
+            return it, REFRESH
+        lu_solve(f, a, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux)
+        P = power(f, v, free)
+        if P > 0.0:
+            npos += 1
+            if npos > nmin:
+                dt = min(dt * finc, dtmax)
+                alpha *= falpha
+        else:
+            npos = 0
+            dt = max(dt * fdec, dtmin)
+            alpha = alpha0
+            fs[10] += 1.0
+            uphill(x, v, free, dt)
+        vn2 = 0.0
+        an2 = 0.0
+        for n in range(N):
+            for d in range(2):
+                if free[n, d]:
+                    v[n, d] += dt * a[n, d]
+                    vn2 += v[n, d] * v[n, d]
+                    an2 += a[n, d] * a[n, d]
+        if an2 > 0.0:
+            sc = alpha * math.sqrt(vn2 / an2)
+            step2 = 0.0
+            for n in range(N):
+                for d in range(2):
+                    if free[n, d]:
+                        v[n, d] = (1.0 - alpha) * v[n, d] + sc * a[n, d]
+                step2 = max(step2, v[n, 0] * v[n, 0] + v[n, 1] * v[n, 1])
+            # no node moves more than ``max_step`` in one iteration: a soft mode must not
+            # carry a rod through a neighbour that P does not know is near
+            step = dt * math.sqrt(step2)
+            cut = fs[12] / step if step > fs[12] else 1.0
+            for n in range(N):
+                for d in range(2):
+                    if free[n, d]:
+                        v[n, d] *= cut
+                        x[n, d] += dt * v[n, d]
+        compute_forces(x, xp, vzero, 0.0, f, fbuf, stats, m, m_grav, gvec, fext, node_r,
+                       node_E, 0.0, seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next,
+                       seg_rod, deg, owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p,
+                       hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in,
+                       hst_in, hist_inn, hst_inn)
+        fs[13] += 1.0
+        code = _book(stats, pl, ind, acc)
+        d1 = 0.0
+        d2 = 0.0
+        for n in range(N):
+            xp[n, 0] = x[n, 0]
+            xp[n, 1] = x[n, 1]
+            d1 = max(d1, (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2)
+            d2 = max(d2, (x[n, 0] - x_mass[n, 0]) ** 2 + (x[n, 1] - x_mass[n, 1]) ** 2)
+        if d2 > hm2:
+            fs[11] = 1.0
+        if code == DONE and d1 > half_skin * half_skin:
+            code = REBUILD
+        if code != DONE:
+            fs[0], fs[1], fs[2] = dt, alpha, npos
+            return it + 1, code
+    fs[0], fs[1], fs[2] = dt, alpha, npos
+    return nmax, MAXITER
