@@ -2,8 +2,9 @@
 
 Prints, for honeycombs of about 1.6 k, 16 k and 70 k nodes (``SIZES`` keys are nominal),
 unloaded and compressed to gamma = 0.6, the explicit node-steps/s on one and two threads; then
-the force evaluations the relaxation needs for one compression increment, against damped
-Verlet stepping tuned over its damping and time step, to the same tolerance.
+the force evaluations and seconds each relaxation method needs for one compression increment
+(frictionless and frictional, 1.6 k and 16 k nodes), against damped Verlet stepping tuned over
+its damping and time step, to the same tolerance.
 
 The compressed state is made by compressing at a small inertial number and relaxing to
 equilibrium (so it is settled: no residual motion inflates the neighbour rebuilds), and is
@@ -97,37 +98,40 @@ def node_steps(cells, threads, gamma, steps, cache=True):
     return sim.model.n_nodes, best, sim.contact_summary()["contacts"], sim.neighbors.builds - b0
 
 
-def relax_cost(cells, cache=True):
-    """Force evaluations for one increment of 0.002 at gamma = 0.3, everything frictionless
-    (so that the equilibrium is unique and both solvers must find the same one)."""
-    base = compressed(cells, 0.3, 1, cache, mu=0.0)
-    fn = f"/tmp/spongemem_bench_{cells[0]}x{cells[1]}_g0.3_mu0.0.npz"
-    r = float(base.network.rod_radius.mean())
+def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False):
+    """Force evaluations and seconds to relax one plate increment ``dgamma`` from the settled
+    state at ``gamma``, per relaxation method; with ``damped_scan`` also damped Verlet
+    stepping, tuned over its time step and damping (to the same tolerance)."""
+    fn = f"/tmp/spongemem_bench_{cells[0]}x{cells[1]}_g{gamma}_mu{mu}.npz"
+    compressed(cells, gamma, 1, cache, mu=mu)
 
     def fresh():
-        s = _load(_sim(cells, 1, 0.0), fn)
-        s.set_gamma(0.302)
+        s = _load(_sim(cells, 1, mu), fn)
+        s.set_gamma(gamma + dgamma)
         return s
 
     out = {}
-    for method in ("dr", "fire"):
+    for method in ("precon", "dr", "fire"):
         s = fresh()
-        res = s.relax(method=method)
-        out[method] = (res.force_evaluations, s.x.copy())
+        t = time.perf_counter()
+        res = s.relax(method=method, max_iter=200_000)
+        out[method] = (res.force_evaluations, time.perf_counter() - t, res.converged)
     tol = res.tolerance
-    damped = {}
-    for safety in (0.5, 1.0):
-        for eta_dt in (0.02, 0.05, 0.1, 0.2):
-            s = fresh()
-            s.dt = stable_dt(s.model, s.m, s.cp[0], s.cp[2], safety)
-            s.damping = eta_dt / s.dt
-            s._evaluate(0.0)
-            ev = 1
-            while ig.residual(s.f, s.free) > tol and ev < 2_000_000:
-                s.run(20)
-                ev += 20
-            damped[(safety, eta_dt)] = (ev, s.x.copy())
-    return out, damped, r
+    if damped_scan:
+        for safety in (0.5, 1.0):
+            for eta_dt in (0.02, 0.05, 0.1, 0.2):
+                s = fresh()
+                s.dt = stable_dt(s.model, s.m, s.cp[0], s.cp[2], safety)
+                s.damping = eta_dt / s.dt
+                s._evaluate(0.0)
+                ev = 1
+                t = time.perf_counter()
+                while ig.residual(s.f, s.free) > tol and ev < 2_000_000:
+                    s.run(20)
+                    ev += 20
+                out[f"damped Verlet dt = {safety} x stable, eta dt = {eta_dt}"] = (
+                    ev, time.perf_counter() - t, ev < 2_000_000)
+    return out
 
 
 def main():
@@ -151,17 +155,20 @@ def main():
                 print(f"N = {N:6d} nodes  gamma = {gamma:.1f}  threads = {threads}  "
                       f"contacts = {cont:6d} ({cont / N:.3f}/node)  {steps} steps  "
                       f"rebuilds = {builds}  {rate / 1e6:7.2f} M node-steps/s")
-    out, damped, r = relax_cost(SIZES[1_000], cache)
-    fire, x_fire = out["dr"]
-    print(f"relaxation of one increment (1.6 k nodes, frictionless): FIRE on relaxation masses "
-          f"{fire} force evaluations, FIRE on physical masses {out['fire'][0]}")
-    for (safety, eta_dt), (ev, _) in damped.items():
-        print(f"  damped Verlet, dt = {safety} x stable, eta*dt = {eta_dt}: {ev} evaluations")
-    key = min(damped, key=lambda k: damped[k][0])
-    best, x_best = damped[key]
-    dev = float(np.max(np.linalg.norm(x_fire - x_best, axis=1)))
-    print(f"  FIRE advantage over the best damped run {key}: {best / fire:.2f}x; largest "
-          f"position difference of the two equilibria {dev / r:.2e} r")
+    print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
+          "converged to rtol = 1e-4):")
+    problems = [(1_000, 0.3, 0.0, 0.002, True), (1_000, 0.3, 0.0, 0.01, False),
+                (1_000, 0.6, 0.5, 0.002, False), (1_000, 0.6, 0.5, -0.005, False),
+                (10_000, 0.6, 0.5, 0.002, False)]
+    for n, gamma, mu, dg, scan in problems:
+        out = relax_cost(SIZES[n], gamma, mu, dg, cache, damped_scan=scan)
+        print(f"  {SIZES[n]} cells, gamma {gamma} -> {gamma + dg:.3f}, mu = {mu}:")
+        for name, (ev, sec, ok) in out.items():
+            print(f"    {name:42s} {ev:8d} evaluations {sec:8.2f} s{'' if ok else ' NOT CONVERGED'}")
+        base = min(v[0] for k, v in out.items() if k != "precon")
+        print(f"    precon needs {base / out['precon'][0]:.1f}x fewer evaluations than the best "
+              f"other method, in {out['precon'][1]:.2f} s against "
+              f"{min(v[1] for k, v in out.items() if k != 'precon'):.2f} s")
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ Exit codes (CONVENTIONS): 0 success, 2 bad input (one line naming the field, no 
 from __future__ import annotations
 
 from pathlib import Path
+import signal
 import sys
 
 import typer
@@ -34,6 +35,23 @@ def _fail(msg: str, code: int):
     raise typer.Exit(code)
 
 
+class _Interrupt:
+    """SIGINT handler that also remembers the signal: Python can swallow the
+    KeyboardInterrupt when it lands in a garbage-collector callback ("Exception ignored"), and
+    the run must still stop at the next chance."""
+
+    def __init__(self):
+        self.hit = False
+
+    def __call__(self, signum, frame):
+        self.hit = True
+        raise KeyboardInterrupt
+
+    def check(self):
+        if self.hit:
+            raise KeyboardInterrupt
+
+
 def _execute(cfg, out: Path, title: str, appendix: str = ""):
     """Run a config with a progress bar, then write plots and report and print the cycles."""
     from rich.console import Console
@@ -42,21 +60,29 @@ def _execute(cfg, out: Path, title: str, appendix: str = ""):
     from spongemem.protocol.runner import make_runner
 
     con = Console()
+    latch = _Interrupt()
+    previous = signal.signal(signal.SIGINT, latch)
+
+    def progress(f, text):
+        latch.check()
+        prog.update(task, completed=f, description=text)
+
     try:
         with Progress(TextColumn("[bold]{task.description:<18}"), BarColumn(),
                       TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
                       console=con, transient=False) as prog:
             task = prog.add_task(title, total=1.0)
-            runner = make_runner(cfg, out, progress=lambda f, text: prog.update(
-                task, completed=f, description=text))
-            runner.run()
+            make_runner(cfg, out, progress=progress).run()
+            latch.check()
     except InputError as exc:
         _fail(str(exc), 2)
-    except PassThroughError as exc:
-        _fail(f"{exc} (the run so far is kept in {out})", 1)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, PassThroughError) as exc:
+        if isinstance(exc, PassThroughError) and not latch.hit:
+            _fail(f"{exc} (the run so far is kept in {out})", 1)
         typer.echo(f"interrupted: the finished cycles are kept in {out}", err=True)
         raise typer.Exit(130)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     _plot(out, con, appendix=appendix)
 
 

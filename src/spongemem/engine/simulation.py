@@ -260,15 +260,28 @@ class Simulation:
                                self.neighbors.x_build, 0.5 * self.skin, self.acc, *args)
 
     def relax(self, rtol: float = 1e-4, *, ftol: float | None = None,
-              max_iter: int = 200_000, method: str = "fire") -> RelaxResult:
+              max_iter: int = 200_000, method: str = "precon") -> RelaxResult:
         """Relax to mechanical equilibrium with FIRE; bodies hold still.
 
         Converged when the largest free nodal force is below ``ftol`` (N), by default ``rtol``
-        times the load scale :attr:`force_scale`. ``method="fire"`` (default) runs FIRE on the
-        simulation's masses, with velocity-dependent forces; ``"dr"`` runs FIRE on
-        dynamic-relaxation masses, each node at its own stable step, with the forces taken at
-        rest (about 3x fewer evaluations; see :mod:`spongemem.engine.relax` for what its path
-        preserves; with friction and large increments it can end on another branch).
+        times the load scale :attr:`force_scale`. ``method="precon"`` (default) runs FIRE on
+        the force preconditioned by a sparse factorisation of the stiffness, with the forces
+        taken at rest (10-60x fewer evaluations than the others; see
+        :mod:`spongemem.engine.precon`); ``"fire"`` runs FIRE on the simulation's masses,
+        with velocity-dependent forces; ``"dr"`` runs FIRE on dynamic-relaxation masses, each
+        node at its own stable step, with the forces taken at rest (see
+        :mod:`spongemem.engine.relax` for what the paths preserve; with friction or near
+        buckling, where there are several stable states, methods and increment sizes can end
+        on different ones).
+
+        Examples
+        --------
+        >>> import spongemem as sm
+        >>> from spongemem.engine import Contact, Simulation
+        >>> sim = Simulation(sm.honeycomb(4, 3), contact=Contact(mu=0.5))
+        >>> sim.set_gamma(0.05)
+        >>> sim.relax().converged
+        True
         """
         tol = float(ftol) if ftol is not None else rtol * self.force_scale
         require(tol > 0, "ftol", f"must be > 0 N, got {tol}")

@@ -106,9 +106,9 @@ class SolverConfig(_Strict):
     rtol: float = Field(1e-4, gt=0, le=0.1)
     settle: bool = Field(True, description="rate mode: relax to equilibrium after every move")
     max_iter: int = Field(50_000, ge=100, le=10_000_000)
-    relax: Literal["fire", "dr", "precon"] = Field(
-        "fire", description="relaxation method: FIRE on the physical masses, on "
-        "dynamic-relaxation masses, or preconditioned by the factorised stiffness")
+    relax: Literal["precon", "fire", "dr"] = Field(
+        "precon", description="relaxation method: FIRE preconditioned by the factorised "
+        "stiffness, FIRE on the physical masses, or on dynamic-relaxation masses")
     plate_increment: Pos | None = None
     depth_increment: Pos | None = None
     gravity: float = Field(9.81, ge=0, le=1e4)
