@@ -30,10 +30,10 @@ def test_zero_is_the_first_contact(tmp_path):
     ind = r._indenter("a")
     y0 = r.zero["a"]
     ind.position = np.array([ind.position[0], y0 + 1e-2 * L])
-    r.sim.relax(1e-5)
+    r._relax(1e-5)
     assert ind.F_ind == 0.0
     ind.position = np.array([ind.position[0], y0 - 1e-2 * L])
-    r.sim.relax(1e-5)
+    r._relax(1e-5)
     assert ind.F_ind > 0.0
 
 
@@ -67,7 +67,7 @@ def test_hold_settles_to_the_static_force(tmp_path):
     t = ser["time"][hold]
     assert t[-1] - t[0] == pytest.approx(30 * 2.3e-4, rel=0.05)
     F = ser["indenter_force"][hold, 0, 1]
-    r.sim.relax(1e-6)
+    r._relax(1e-6)
     F_static = r.sim.indenters[0].F_ind
     assert F_static > 0
     assert abs(F[-1] - F_static) < 0.02 * F_static
@@ -106,6 +106,6 @@ def test_held_indentation_relaxes_with_kelvin_voigt(tmp_path):
     F = ser["indenter_force"][:, 0, 1][np.asarray(ser["phase"]) == 5]
     assert len(F) > 20 and np.all(np.diff(F) <= 1e-6 * F[0])
     assert np.ptp(F) > 0.05 * F[0]                       # it does relax, by more than 5 %
-    assert r.sim.relax(1e-6).converged
+    assert r._relax(1e-6).converged
     F_static = r.sim.indenters[0].force[1]
     assert 0 < F_static < F[-1]

@@ -40,6 +40,9 @@ SHIFT = 1e-8
 REFRESH = 4
 # FIRE steps uphill this many times on one P: refresh it
 UPHILL_REFRESH = 3
+# no halving of the residual in this many iterations: the relaxation has stalled
+STALL_ITER = 500
+STALL_GAIN = 0.5
 # a refresh for moved nodes waits this many iterations per unit of fill per degree of freedom
 PAYBACK = 0.35
 # largest move of a node in one iteration, in units of the smallest rod radius

@@ -103,6 +103,7 @@ class Simulation:
         self.steps = 0
         self.force_evaluations = 0
         self.precon_factorisations = 0
+        self.precon_stalls = 0      # preconditioned relaxations that handed over to FIRE
         b = network.thickness
         c = self.contact
         self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard])
@@ -294,14 +295,20 @@ class Simulation:
         self._static = True
         try:
             self._evaluate(0.0)
+            loop = ()
             if method == "precon":
                 its = self._relax_precon(tol, int(max_iter))
-                loop = ()
-            elif method == "fire":
+                if self.last_code != ig.DONE and its < max_iter:
+                    # stalled (a jammed packing whose contact forces chatter): FIRE on the
+                    # physical masses, whose contact damping calms it, spends the rest
+                    self.precon_stalls += 1
+                    self.v[:] = 0.0
+                    method = "fire"
+            if method == "fire":
                 h = self.dt_static
                 fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
-                loop = self._loop(self._fire, int(max_iter), fs, tol)
-            else:
+                loop = self._loop(self._fire, int(max_iter) - its, fs, tol)
+            elif method == "dr":
                 p = rx.FIRE_DR
                 fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"],
                                p["finc"], p["fdec"], p["alpha0"], p["falpha"], p["alphamin"]])
@@ -325,9 +332,14 @@ class Simulation:
         a, x_mass, vzero = np.zeros((N, 2)), self.x.copy(), np.zeros((N, 2))
         pre = pc.Preconditioner(self.free)
         md, nl = self.model, self.neighbors
-        its = 0
+        its, best, at_best = 0, math.inf, 0
         self.last_code = pc.REFRESH
-        while self.last_code == pc.REFRESH:
+        while self.last_code in (pc.REFRESH, ig.MAXITER) and its < max_iter:
+            res = ig.residual(self.f, self.free)
+            if res < pc.STALL_GAIN * best:
+                best, at_best = res, its
+            elif its - at_best >= pc.STALL_ITER:
+                break
             pl, mu_pl, ind, mu_in = self._pack()
             pre.refresh(*pc.stiffness_triplets(
                 self.x, pc.MARGIN * self.mass_skin, self.cp, mu_pl, mu_in, md.seg, md.seg_k,
@@ -335,8 +347,8 @@ class Simulation:
                 md.node_r, md.node_E, pl, ind), 2 * N)
             x_mass[:] = self.x
             fs[10], fs[11], fs[13], fs[14] = 0.0, 0.0, 0.0, pre.payback
-            for done in self._loop(self._fire_pre, max_iter - its, fs, tol, a, x_mass, vzero,
-                                   pre):
+            for done in self._loop(self._fire_pre, min(max_iter - its, pc.STALL_ITER), fs, tol,
+                                   a, x_mass, vzero, pre):
                 its += done
         self.precon_factorisations += pre.factorisations
         return its

@@ -177,8 +177,9 @@ class Runner:
         """FIRE relaxation capped at ``solver.max_iter``; unconverged ones are counted (and
         reported) rather than stopping the run: deep in densification frictional packings can
         keep a residual far above the tolerance."""
-        res = self.sim.relax(rtol, max_iter=self.cfg.solver.max_iter,
-                             method=self.cfg.solver.relax)
+        sol = self.cfg.solver
+        method = sol.relax or ("precon" if sol.mode == "quasistatic" else "fire")
+        res = self.sim.relax(rtol, max_iter=sol.max_iter, method=method)
         self.relaxations += 1
         if not res.converged:
             self.unconverged += 1
