@@ -14,6 +14,7 @@ Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import time
@@ -98,7 +99,8 @@ def node_steps(cells, threads, gamma, steps, cache=True):
     return sim.model.n_nodes, best, sim.contact_summary()["contacts"], sim.neighbors.builds - b0
 
 
-def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False):
+def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
+               methods=("precon", "dr", "fire")):
     """Force evaluations and seconds to relax one plate increment ``dgamma`` from the settled
     state at ``gamma``, per relaxation method; with ``damped_scan`` also damped Verlet
     stepping, tuned over its time step and damping (to the same tolerance)."""
@@ -111,7 +113,7 @@ def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False):
         return s
 
     out = {}
-    for method in ("precon", "dr", "fire"):
+    for method in methods:
         s = fresh()
         t = time.perf_counter()
         res = s.relax(method=method, max_iter=200_000)
@@ -134,6 +136,32 @@ def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False):
     return out
 
 
+@numba.njit(parallel=True)
+def _sines(a):
+    s = 0.0
+    for i in numba.prange(a.shape[0]):
+        s += math.sin(a[i])
+    return s
+
+
+def parallel_reference():
+    """Speed-up of an embarrassingly parallel loop on two threads (best of three)."""
+    a = np.random.default_rng(0).random(10_000_000)
+    _sines(a)
+    best = {}
+    for th in (1, 2):
+        numba.set_num_threads(th)
+        best[th] = min(_timed(_sines, a) for _ in range(3))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return best[1] / best[2]
+
+
+def _timed(fn, *args):
+    t = time.perf_counter()
+    fn(*args)
+    return time.perf_counter() - t
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="only the 1 k and 10 k networks")
@@ -144,6 +172,8 @@ def main():
           f"python {platform.python_version()}, numpy {np.__version__}, numba "
           f"{numba.__version__}, load average {os.getloadavg()[0]:.2f} (other processes "
           "share the cores: compare numbers from one run)")
+    print(f"parallel reference: a trivial prange loop runs {parallel_reference():.2f}x faster "
+          "on two threads than on one on this machine (the ceiling for the kernels' speed-up)")
     sizes = [1_000, 10_000] if args.quick else list(SIZES)
     for n in sizes:
         for gamma in (0.0, 0.6):
@@ -161,7 +191,9 @@ def main():
                 (1_000, 0.6, 0.5, 0.002, False), (1_000, 0.6, 0.5, -0.005, False),
                 (10_000, 0.6, 0.5, 0.002, False)]
     for n, gamma, mu, dg, scan in problems:
-        out = relax_cost(SIZES[n], gamma, mu, dg, cache, damped_scan=scan)
+        # FIRE on the physical masses needs tens of thousands of evaluations at 16 k nodes
+        out = relax_cost(SIZES[n], gamma, mu, dg, cache, damped_scan=scan,
+                         methods=("precon", "dr") if n > 1_000 else ("precon", "dr", "fire"))
         print(f"  {SIZES[n]} cells, gamma {gamma} -> {gamma + dg:.3f}, mu = {mu}:")
         for name, (ev, sec, ok) in out.items():
             print(f"    {name:42s} {ev:8d} evaluations {sec:8.2f} s{'' if ok else ' NOT CONVERGED'}")

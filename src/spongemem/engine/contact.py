@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from spongemem.engine.jit import kernel
 
 from spongemem.engine.geometry import point_rect, point_seg_param
 from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
@@ -18,7 +18,7 @@ E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK,
 CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD = range(6)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
     """Penalty normal force with damping and a Cundall-Strack tangential spring capped at mu Fn.
 
@@ -54,7 +54,7 @@ def contact_law(delta, vn, vt, dut, kn, kt, gn, gt, mus, muk, xi, st, dt):
     return fn, ft, xi, st, 0.5 * kn * delta * delta, 0.5 * kt * xi * xi, dfric, dvisc
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _add_at(fb, a, b, s, fx, fy):
     fb[a, 0] += (1.0 - s) * fx
     fb[a, 1] += (1.0 - s) * fy
@@ -62,7 +62,7 @@ def _add_at(fb, a, b, s, fx, fy):
     fb[b, 1] += s * fy
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, gfrac, hist_xi,
               hist_st, fb, st, dt, rmin):
     """One node-segment contact (node n of segment i_n against segment c-d = j_s, closest at
@@ -113,7 +113,7 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, g
         st[MAX_OVL] = ovl
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _other_at(i, slot, seg_next):
     """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
     if slot == 1:
@@ -123,7 +123,7 @@ def _other_at(i, slot, seg_next):
     return -1
 
 
-@njit(cache=True)
+@kernel()
 def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_p,
                       hist_xi, hist_st, cp, fb, lo, hi, st, dt):
     """Rod-rod contacts of nodes lo..hi.
@@ -216,7 +216,7 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
             e = f
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _body_contact(x, xp, v, n, c, t, nx, ny, dist, delta, body, bvx, bvy, bdx, bdy, kn, kt, gn,
                   gt, mus, muk, hist, hst, hi_, hj_, fb, st, rr, dt):
     """Contact of the rod point (1 - t) x[n] + t x[c] with a rigid body; n = c for a node.
@@ -247,7 +247,7 @@ def _body_contact(x, xp, v, n, c, t, nx, ny, dist, delta, body, bvx, bvy, bdx, b
         st[MAX_OVL] = ovl
 
 
-@njit(cache=True)
+@kernel()
 def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, st, dt):
     """Node-plane contacts: a capsule chain touches a half-plane first at its nodes.
 
@@ -272,7 +272,7 @@ def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, s
                           hist, hst, n, p, fb, st, node_r[n], dt)
 
 
-@njit(cache=True)
+@kernel()
 def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
                hist, hst, histn, hstn, cp, fb, slo, shi, nlo, nhi, st, body0, dt):
     """Rod-indenter contacts. ind[k] = (type, cx, cy, size, height, dux, duy, vx, vy), with

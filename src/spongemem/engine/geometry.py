@@ -3,22 +3,22 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from spongemem.engine.jit import kernel
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def clamp01(u):
     return 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def point_seg_param(px, py, ax, ay, bx, by):
     """Parameter in [0, 1] of the point of segment a-b closest to p."""
     dx, dy = bx - ax, by - ay
     return clamp01(((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy))
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def segments_cross(x, a, b, c, d):
     """True if the open centrelines a-b and c-d properly intersect."""
     def orient(px, py, qx, qy, rx, ry):
@@ -30,7 +30,7 @@ def segments_cross(x, a, b, c, d):
     return (o1 * o2 < 0.0) and (o3 * o4 < 0.0)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def point_rect(px, py, x0, y0, x1, y1):
     """Closest point of the rectangle [x0, x1] x [y0, y1] to p."""
     qx = x0 if px < x0 else (x1 if px > x1 else px)

@@ -9,7 +9,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from spongemem.engine.jit import kernel
 
 from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, compute_forces,
                                       element_forces, node_force)
@@ -17,7 +19,7 @@ from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, co
 DONE, REBUILD, GUARD, MAXITER = 0, 1, 2, 3
 
 
-@njit(cache=True)
+@kernel()
 def _book(stats, pl, ind, acc):
     """Book-keeping after a force evaluation: dissipation and work of the bodies on the sample
     (J) into ``acc``; clears the body displacements. Returns GUARD if the guard fired."""
@@ -43,7 +45,7 @@ def _book(stats, pl, ind, acc):
     return code
 
 
-@njit(cache=True)
+@kernel()
 def _guarded(stats):
     for c in range(stats.shape[0]):
         if stats[c, GUARD_I] >= 0.0:
@@ -51,7 +53,7 @@ def _guarded(stats):
     return False
 
 
-@njit(cache=True)
+@kernel()
 def _sync(x, xp, x_build):
     """xp = x; returns the largest squared displacement since the list build (m^2)."""
     dmax2 = 0.0
@@ -64,7 +66,7 @@ def _sync(x, xp, x_build):
     return dmax2
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
            x_build, st):
     """One node of the fused Verlet node pass (see :func:`_verlet_nodes`)."""
@@ -91,7 +93,7 @@ def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fe
     return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
                   x_build, d2c):
     """Node pass of velocity Verlet. mode 0: first half kick and drift; 1: complete the forces
@@ -117,7 +119,7 @@ def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gv
     return d2c.max()
 
 
-@njit(cache=True)
+@kernel()
 def _move_bodies(pl, ind, dt):
     for p in range(pl.shape[0]):
         pl[p, 4] = dt * pl[p, 6]
@@ -131,7 +133,7 @@ def _move_bodies(pl, ind, dt):
         ind[k, 2] += ind[k, 6]
 
 
-@njit(cache=True)
+@kernel()
 def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
                  fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                  seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
@@ -168,7 +170,7 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
     return nmax, DONE
 
 
-@njit(cache=True)
+@kernel()
 def residual(f, free):
     """Largest nodal force norm over the free degrees of freedom (N)."""
     r2 = 0.0
@@ -182,7 +184,7 @@ def residual(f, free):
     return math.sqrt(r2)
 
 
-@njit(cache=True)
+@kernel()
 def uphill(x, v, free, dt):
     """FIRE's reaction to P <= 0: step back half a step and stop every node."""
     for n in range(x.shape[0]):
@@ -192,7 +194,7 @@ def uphill(x, v, free, dt):
             v[n, d] = 0.0
 
 
-@njit(cache=True)
+@kernel()
 def power(f, v, free):
     """FIRE's power P = F . v over the free degrees of freedom."""
     P = 0.0
@@ -203,7 +205,7 @@ def power(f, v, free):
     return P
 
 
-@njit(cache=True)
+@kernel()
 def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
@@ -261,7 +263,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
     return nmax, MAXITER
 
 
-@njit(cache=True)
+@kernel()
 def kinetic_energy(v, m):
     e = 0.0
     for n in range(v.shape[0]):

@@ -13,7 +13,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from spongemem.engine.jit import kernel
 
 from spongemem.engine.contact import (BODY0, CP_GUARD, CP_KN, CP_KT, CP_MUK, CP_MUS,  # noqa: F401
                                       CP_ZETA, D_FRIC, D_VISC, E_BEND, E_CN, E_CT, E_GRAV,
@@ -30,7 +32,7 @@ _Q0, _Q1, _Q2, _Q3, _Q4 = (2.485846490142306297962e1, 1.650270098316988542046e2,
                            1.945506571482613964425e2)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def atan2_fast(y, x):
     """atan2(y, x) in rad: an inlined rational approximation (Cephes) for |y| <= 0.66 x, the
     usual case of a hinge near its rest angle, and ``math.atan2`` otherwise. Agrees with
@@ -44,7 +46,7 @@ def atan2_fast(y, x):
     return math.atan2(y, x)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def hinge_gradient(e1x, e1y, e2x, e2y):
     """d(theta)/dx of the three nodes a, b, c of a hinge with edges e1 = b - a, e2 = c - b
     (1/m): (gax, gay, gbx, gby, gcx, gcy), from perp(e) = (-e_y, e_x)."""
@@ -55,7 +57,7 @@ def hinge_gradient(e1x, e1y, e2x, e2y):
     return gax, gay, -gax - gcx, -gay - gcy, gcx, gcy
 
 
-@njit(cache=True)
+@kernel()
 def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
     es = 0.0
     dv = 0.0
@@ -77,7 +79,7 @@ def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
     st[D_VISC] += dv * dt
 
 
-@njit(cache=True)
+@kernel()
 def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
     # th0 holds (cos, sin) of each rest turning angle
     eb = 0.0
@@ -107,7 +109,7 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
     st[D_VISC] += dv * dt
 
 
-@njit(cache=True)
+@kernel()
 def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
            seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
            hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
@@ -134,7 +136,7 @@ def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
                    BODY0 + 2 * P, dt)
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
@@ -156,7 +158,7 @@ def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
                ind_mu, hist_in, hst_in, hist_inn, hst_inn)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v):
     """Total force (N) on node n: chunk buffers, gravity, applied force, numerical damping."""
     fx = f[n, 0]
@@ -169,7 +171,7 @@ def node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v):
     return fx, fy
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta):
     C = stats.shape[0]
     N = x.shape[0]
@@ -185,7 +187,7 @@ def _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta):
         stats[c, D_VISC] += dglob
 
 
-@njit(cache=True)
+@kernel()
 def compute_forces(x, xp, v, dt, f, fbuf, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,

@@ -17,7 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from spongemem.engine.jit import kernel
 
 from spongemem.engine.geometry import point_seg_param
 
@@ -25,7 +27,7 @@ from spongemem.engine.geometry import point_seg_param
 NB_DC, NB_KN, NB_GN, NB_GT = range(4)
 
 
-@njit(cache=True)
+@kernel()
 def _dist(x, seg, i, j):
     """Distance of segments i and j over the nodes of each not shared with the other (in 2D
     the distance of non-crossing segments is attained at such an endpoint)."""
@@ -48,7 +50,7 @@ def _dist(x, seg, i, j):
     return best
 
 
-@njit(cache=True)
+@kernel()
 def _cells(x, seg, seg_r, skin):
     """Cell list of segment midpoints; a cell is wide enough that every segment a node can
     touch within the skin has its midpoint in the node's 3 x 3 block of cells."""
@@ -89,7 +91,7 @@ def _cells(x, seg, seg_r, skin):
     return mid, hl, cell, lo0, lo1, nc0, nc1, start, order
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac):
     """Contact distance of node n (owner segment i) against segment j, or -1 if the pair is
     never a contact candidate."""
@@ -111,7 +113,7 @@ def _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac):
     return dc
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl, cell, lo0, lo1, nc0, nc1, start,
           order, ptr, out_j, out_dc, fill):
     N = x.shape[0]
@@ -158,7 +160,7 @@ def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl
                 out_dc[w + 1] = dd
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
     for n in prange(ptr.shape[0] - 1):
         i = owner[n]
@@ -172,7 +174,7 @@ def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
             nb_p[e, NB_GT] = 2.0 * zeta * math.sqrt(ktr * kn * meff)
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def _carry(optr, oj, oxi, ost, ptr, nb_j, xi, stt):
     for n in prange(ptr.shape[0] - 1):
         q = optr[n]

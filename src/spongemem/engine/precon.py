@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
+from spongemem.engine.jit import kernel
 from scipy.sparse.linalg import splu
 
 from spongemem.engine.geometry import point_rect, point_seg_param
@@ -52,7 +52,7 @@ MAX_STEP = 0.1
 MARGIN = 0.3
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _put(rows, cols, vals, k, i, j, v):
     rows[k] = i
     cols[k] = j
@@ -60,7 +60,7 @@ def _put(rows, cols, vals, k, i, j, v):
     return k + 1
 
 
-@njit(cache=True)
+@kernel()
 def _outer(rows, cols, vals, k, nodes, w, nx, ny, s):
     """Add s (w (x) n)(w (x) n)^T over the nodes ``nodes`` with weights ``w``."""
     for p in range(nodes.shape[0]):
@@ -74,7 +74,7 @@ def _outer(rows, cols, vals, k, nodes, w, nx, ny, s):
     return k
 
 
-@njit(cache=True)
+@kernel()
 def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, h_k, nb_ptr,
                        nb_j, nb_p, seg_r, seg_E, node_r, node_E, pl, ind):
     """COO triplets (rows, cols, values in N/m) of a positive semi-definite approximation of the
@@ -218,7 +218,7 @@ class Preconditioner:
         lu_solve(f, out, self.idx, self.work, *self.factors)
 
 
-@njit(cache=True)
+@kernel()
 def lu_solve(f, out, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux):
     """out = P^-1 f from the factors of ``Pr P Pc = L U`` (CSC, sorted rows), over the degrees
     of freedom ``idx`` of the (N, 2) arrays f and out."""
@@ -242,7 +242,7 @@ def lu_solve(f, out, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux):
         out[k // 2, k % 2] = z[perm_c[i]]
 
 
-@njit(cache=True)
+@kernel()
 def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a, x_mass,
                    margin, vzero, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux,
                    fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from spongemem.engine.jit import kernel
 
 from spongemem.engine.geometry import point_rect, point_seg_param
 from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
@@ -33,7 +33,7 @@ FIRE_DR = {"dt0": 0.5, "dtmax": 1.2, "dtmin": 0.01, "nmin": 5.0, "finc": 1.1, "f
            "alpha0": 0.1, "falpha": 0.99, "alphamin": 0.0}
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _body_dist(px, py, ind, k):
     """Distance (m) from a point to indenter k's surface."""
     cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
@@ -43,12 +43,12 @@ def _body_dist(px, py, ind, k):
     return math.sqrt((px - qx) ** 2 + (py - qy) ** 2)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _rowsum(u0, u1):
     return abs(u0) + abs(u1)
 
 
-@njit(cache=True)
+@kernel()
 def dr_masses(x, margin, cp, pl_mu, seg, seg_k, seg_l0, hinge, h_k, h_th0, nb_ptr, nb_j, nb_p,
               seg_r, seg_E, node_r, node_E, pl, ind, out):
     """Fictitious masses per degree of freedom (N/m, per unit fictitious time squared): the
@@ -139,7 +139,7 @@ def dr_masses(x, margin, cp, pl_mu, seg, seg_k, seg_l0, hinge, h_k, h_th0, nb_pt
                 out[n, d] = 1e-300
 
 
-@njit(cache=True)
+@kernel()
 def _sync2(x, xp, x_build, x_mass):
     """xp = x; the largest squared displacements (m^2) since the list build and since the last
     mass update."""
@@ -153,7 +153,7 @@ def _sync2(x, xp, x_build, x_mass):
     return d1, d2
 
 
-@njit(cache=True)
+@kernel()
 def fire_dr_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, mdr, x_mass,
                   margin, vzero, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,

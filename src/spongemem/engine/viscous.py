@@ -20,14 +20,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from spongemem.engine.jit import kernel
 
 from spongemem.engine.integrate import (DONE, GUARD, REBUILD, _book, _guarded, _move_bodies,
                                         power)
 from spongemem.engine.kernels import compute_forces, hinge_gradient
 
 
-@njit(cache=True)
+@kernel()
 def _gradients(x, seg, hinge):
     """Strain-rate gradients: unit axis of every segment (S, 2) and d theta / dx of the three
     nodes of every hinge (H, 3, 2), m^-1."""
@@ -50,7 +50,7 @@ def _gradients(x, seg, hinge):
     return u, g
 
 
-@njit(cache=True)
+@kernel()
 def _viscous_apply(v, seg, seg_c, u, hinge, h_c, g, out):
     """out = C v: the Kelvin-Voigt damping matrix sum_e c_e g_e g_e^T applied to v (N)."""
     out[:, :] = 0.0
@@ -78,7 +78,7 @@ def _viscous_apply(v, seg, seg_c, u, hinge, h_c, g, out):
             out[n, 1] += c * rate * g[q, k, 1]
 
 
-@njit(cache=True)
+@kernel()
 def kv_damp(x, v, free, m, seg, seg_c, hinge, h_c, dt, rtol, max_iter):
     """Backward-Euler Kelvin-Voigt step: solve ``(M + dt C) v_new = M v`` for the free degrees
     of freedom (prescribed ones keep ``v``) by Jacobi-preconditioned conjugate gradients
@@ -154,7 +154,7 @@ def kv_damp(x, v, free, m, seg, seg_c, hinge, h_c, dt, rtol, max_iter):
     return diss, it, ok
 
 
-@njit(cache=True)
+@kernel()
 def _drift(dt, x, xp, v, x_build):
     """x += dt v after the kick (symplectic Euler); returns the largest squared displacement
     since the list build (m^2)."""
@@ -167,14 +167,14 @@ def _drift(dt, x, xp, v, x_build):
     return d2
 
 
-@njit(cache=True)
+@kernel()
 def _kick(dt, v, f, free, vpres, m):
     for n in range(v.shape[0]):
         for d in range(2):
             v[n, d] = v[n, d] + dt * f[n, d] / m[n] if free[n, d] else vpres[n, d]
 
 
-@njit(cache=True)
+@kernel()
 def euler_kv_block(nmax, dt, kv_seg_c, kv_h_c, kv_stats, x, xp, v, f, free, vpres, x_build, half_skin,
                    acc, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
