@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import math
 
-from spongemem.engine.jit import kernel
-
 from spongemem.engine.geometry import point_rect, point_seg_param
+from spongemem.engine.jit import kernel
 from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
 
 # layout of the per-chunk statistics row

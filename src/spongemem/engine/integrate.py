@@ -12,7 +12,6 @@ import numpy as np
 from numba import prange
 
 from spongemem.engine.jit import kernel
-
 from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, compute_forces,
                                       element_forces, node_force)
 

@@ -15,13 +15,12 @@ import math
 import numpy as np
 from numba import prange
 
-from spongemem.engine.jit import kernel
-
 from spongemem.engine.contact import (BODY0, CP_GUARD, CP_KN, CP_KT, CP_MUK, CP_MUS,  # noqa: F401
                                       CP_ZETA, D_FRIC, D_VISC, E_BEND, E_CN, E_CT, E_GRAV,
                                       E_STRETCH, GUARD_I, GUARD_J, MAX_OVL, MIN_DRATIO, N_CONT,
                                       N_SLIDE, N_STICK, _indenters, _planes, contact_law,
                                       node_rod_contacts)
+from spongemem.engine.jit import kernel
 
 # Cephes atan coefficients (S. L. Moshier), relative error about 1e-16 for |t| <= 0.66
 _P0, _P1, _P2, _P3, _P4 = (-8.750608600031904122785e-1, -1.615753718733365076637e1,

@@ -19,9 +19,8 @@ import math
 import numpy as np
 from numba import prange
 
-from spongemem.engine.jit import kernel
-
 from spongemem.engine.geometry import point_seg_param
+from spongemem.engine.jit import kernel
 
 # columns of the per-entry constants
 NB_DC, NB_KN, NB_GN, NB_GT = range(4)

@@ -23,13 +23,14 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from spongemem.engine.jit import kernel
 from scipy.sparse.linalg import splu
 
 from spongemem.engine.geometry import point_rect, point_seg_param
 from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
+from spongemem.engine.jit import kernel
 from spongemem.engine.kernels import CP_KN, CP_KT, compute_forces, hinge_gradient
 from spongemem.engine.neighbors import NB_DC, NB_KN
+from spongemem.engine.relax import _sync2
 
 # FIRE 2.0 parameters in preconditioned fictitious time (unit frequency when P = K)
 FIRE_PRE = {"dt0": 0.2, "dtmax": 1.5, "dtmin": 1e-3, "nmin": 3.0, "finc": 1.1, "fdec": 0.5,
@@ -313,13 +314,7 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
                        hst_in, hist_inn, hst_inn)
         fs[13] += 1.0
         code = _book(stats, pl, ind, acc)
-        d1 = 0.0
-        d2 = 0.0
-        for n in range(N):
-            xp[n, 0] = x[n, 0]
-            xp[n, 1] = x[n, 1]
-            d1 = max(d1, (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2)
-            d2 = max(d2, (x[n, 0] - x_mass[n, 0]) ** 2 + (x[n, 1] - x_mass[n, 1]) ** 2)
+        d1, d2 = _sync2(x, xp, x_build, x_mass)
         if d2 > hm2:
             fs[11] = 1.0
         if code == DONE and d1 > half_skin * half_skin:

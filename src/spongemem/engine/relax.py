@@ -21,10 +21,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from spongemem.engine.jit import kernel
 
 from spongemem.engine.geometry import point_rect, point_seg_param
 from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
+from spongemem.engine.jit import kernel
 from spongemem.engine.kernels import CP_KN, CP_KT, CP_MUS, compute_forces
 from spongemem.engine.neighbors import NB_DC, NB_KN
 

@@ -20,10 +20,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from spongemem.engine.jit import kernel
 
 from spongemem.engine.integrate import (DONE, GUARD, REBUILD, _book, _guarded, _move_bodies,
                                         power)
+from spongemem.engine.jit import kernel
 from spongemem.engine.kernels import compute_forces, hinge_gradient
 
 
