@@ -45,7 +45,7 @@ UPHILL_REFRESH = 3
 STALL_ITER = 500
 STALL_GAIN = 0.5
 # a refresh for moved nodes waits this many iterations per unit of fill per degree of freedom
-PAYBACK = 0.35
+PAYBACK = 1.0
 # largest move of a node in one iteration, in units of the smallest rod radius
 MAX_STEP = 0.1
 # contacts closer than their contact distance plus this fraction of the mass skin enter P:
