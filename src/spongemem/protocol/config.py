@@ -106,12 +106,10 @@ class SolverConfig(_Strict):
     rtol: float = Field(1e-4, gt=0, le=0.1)
     settle: bool = Field(True, description="rate mode: relax to equilibrium after every move")
     max_iter: int = Field(50_000, ge=100, le=10_000_000)
-    relax: Literal["precon", "fire", "dr"] | None = Field(
-        None, description="relaxation method: FIRE preconditioned by the factorised "
-        "stiffness, FIRE on the physical masses, or on dynamic-relaxation masses; default "
-        "precon in quasistatic mode (10-60x fewer evaluations), fire in rate mode (its "
-        "relaxations are short settles, where the factorisations do not pay off, and in "
-        "jammed frictionless packings its contact damping calms chattering contacts)")
+    relax: Literal["precon", "fire", "dr"] = Field(
+        "precon", description="relaxation method: FIRE preconditioned by the factorised "
+        "stiffness (8-60x fewer evaluations; a stalled one hands over to fire), FIRE on the "
+        "physical masses, or on dynamic-relaxation masses")
     plate_increment: Pos | None = None
     depth_increment: Pos | None = None
     gravity: float = Field(9.81, ge=0, le=1e4)
@@ -368,8 +366,7 @@ mode = "rate"           # "rate" (explicit dynamics) or "quasistatic" (jump + re
 inertial_number = 0.02  # loading rate x rod bending period; << 1 is quasi-static
 # settle = false        # keep the viscous (tau > 0) state after moves, e.g. before a "hold"
 # viscosity = "auto"    # Kelvin-Voigt: "implicit" (elastic step), "explicit" or "auto"
-# relax = "precon"      # relaxation: "precon" (default in quasistatic mode), "fire" (in rate
-                        # mode) or "dr"
+# relax = "precon"      # relaxation: "precon" (factorised stiffness), "fire" or "dr"
 
 # [model]               # run a reduced model instead of the network (same steps, files)
 # kind = "block"        # "block", "chain" or "preisach"

@@ -178,8 +178,7 @@ class Runner:
         reported) rather than stopping the run: deep in densification frictional packings can
         keep a residual far above the tolerance."""
         sol = self.cfg.solver
-        method = sol.relax or ("precon" if sol.mode == "quasistatic" else "fire")
-        res = self.sim.relax(rtol, max_iter=sol.max_iter, method=method)
+        res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         self.relaxations += 1
         if not res.converged:
             self.unconverged += 1
