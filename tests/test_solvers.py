@@ -76,6 +76,30 @@ def test_preconditioned_relaxation_finds_the_same_equilibrium_with_5x_fewer_eval
     assert 5 * rb.force_evaluations <= ra.force_evaluations
 
 
+def test_preconditioner_solves_with_the_factors_of_the_free_block():
+    """lu_solve with SuperLU's factors (row and column permutations) equals a dense solve of
+    the free-free block of a symmetric definite matrix, and leaves fixed DOFs at 0."""
+    from spongemem.engine.precon import Preconditioner, lu_solve
+    rng = np.random.default_rng(1)
+    n = 40
+    B = rng.standard_normal((2 * n, 2 * n)) * (rng.random((2 * n, 2 * n)) < 0.1)
+    A = B @ B.T + np.eye(2 * n)
+    free = np.ones((n, 2), bool)
+    free[3, 1] = free[7, 0] = free[7, 1] = False
+    pre = Preconditioner(free)
+    rows, cols = np.nonzero(A)
+    pre.refresh(rows, cols, A[rows, cols], 2 * n)
+    f = rng.standard_normal((n, 2))
+    out = np.zeros((n, 2))
+    lu_solve(f, out, pre.idx, pre.work, *pre.factors)
+    idx = pre.idx
+    ref = np.zeros(2 * n)
+    ref[idx] = np.linalg.solve(A[np.ix_(idx, idx)], f.ravel()[idx])
+    # the factorised matrix carries the definite shift of 1e-8 of its largest diagonal
+    assert np.abs(out.ravel() - ref).max() < 1e-6 * np.abs(ref).max()
+    assert np.all(out[~free] == 0.0)
+
+
 def test_mass_scaling_reports_inertial_number():
     net = sm.honeycomb(4, 3)
     a = Simulation(net)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from spongemem.engine.geometry import point_rect, point_seg_param
+from spongemem.engine.geometry import point_rect, point_seg_offset, point_seg_param
 from spongemem.engine.jit import kernel
 from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
 
@@ -271,6 +271,31 @@ def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, s
                           hist, hst, n, p, fb, st, node_r[n], dt)
 
 
+@kernel(inline="always")
+def indenter_probe(ind, k, slot, r):
+    """Where indenter k meets a segment of radius r (m): ``(px, py, reach)``, a point and the
+    distance from it within which the segment's centreline touches. A cylinder (type 0) has
+    one slot, its centre with its radius + r; a flat punch (type 1) two, its lower left and
+    right corners with r. ``indenter_slots`` gives the count."""
+    cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
+    if ind[k, 0] == 0.0:
+        return cx, cy, size + r
+    return (cx - size if slot == 0 else cx + size), cy, r
+
+
+@kernel(inline="always")
+def indenter_slots(ind, k):
+    return 1 if ind[k, 0] == 0.0 else 2
+
+
+@kernel(inline="always")
+def punch_offset(px, py, ind, k):
+    """Offset (m) of the point p from the nearest point of flat punch k (0 inside it)."""
+    cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
+    qx, qy = point_rect(px, py, cx - size, cy, cx + size, cy + ind[k, 4])
+    return px - qx, py - qy
+
+
 @kernel()
 def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
                hist, hst, histn, hstn, cp, fb, slo, shi, nlo, nhi, st, body0, dt):
@@ -282,23 +307,17 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, 
     kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
     K = ind.shape[0]
     for k in range(K):
-        cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
+        cy = ind[k, 2]
         bdx, bdy, bvx, bvy = ind[k, 5], ind[k, 6], ind[k, 7], ind[k, 8]
         mus, muk = ind_mu[k, 0], ind_mu[k, 1]
         body = body0 + 2 * k
         for i in range(slo, shi):
             a, b = seg[i, 0], seg[i, 1]
-            for slot in range(2):
-                if ind[k, 0] == 0.0:
-                    if slot == 1:
-                        break
-                    px, py, rad = cx, cy, size + seg_r[i]
-                else:
-                    px, py, rad = cx - size if slot == 0 else cx + size, cy, seg_r[i]
-                t = point_seg_param(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
-                qx = x[a, 0] + t * (x[b, 0] - x[a, 0])
-                qy = x[a, 1] + t * (x[b, 1] - x[a, 1])
-                nx, ny = qx - px, qy - py
+            for slot in range(indenter_slots(ind, k)):
+                px, py, rad = indenter_probe(ind, k, slot, seg_r[i])
+                t, dx, dy = point_seg_offset(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+                nx, ny = -dx, -dy          # from the probe to the segment
+                qy = py + ny
                 dist = math.sqrt(nx * nx + ny * ny)
                 delta = rad - dist
                 if ind[k, 0] == 0.0:   # split a contact at a shared node among its segments
@@ -319,8 +338,7 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, 
         if ind[k, 0] != 1.0:
             continue
         for n in range(nlo, nhi):
-            qx, qy = point_rect(x[n, 0], x[n, 1], cx - size, cy, cx + size, cy + ind[k, 4])
-            nx, ny = x[n, 0] - qx, x[n, 1] - qy
+            nx, ny = punch_offset(x[n, 0], x[n, 1], ind, k)
             dist = math.sqrt(nx * nx + ny * ny)
             delta = node_r[n] - dist
             if delta <= 0.0 or dist <= 0.0:

@@ -19,6 +19,14 @@ def point_seg_param(px, py, ax, ay, bx, by):
 
 
 @kernel(inline="always")
+def point_seg_offset(px, py, ax, ay, bx, by):
+    """(t, dx, dy): the parameter in [0, 1] of the point of segment a-b closest to p, and the
+    offset (m) of p from that point."""
+    t = point_seg_param(px, py, ax, ay, bx, by)
+    return t, px - ax - t * (bx - ax), py - ay - t * (by - ay)
+
+
+@kernel(inline="always")
 def segments_cross(x, a, b, c, d):
     """True if the open centrelines a-b and c-d properly intersect."""
     def orient(px, py, qx, qy, rx, ry):

@@ -193,6 +193,25 @@ def uphill(x, v, free, dt):
             v[n, d] = 0.0
 
 
+@kernel(inline="always")
+def fire_adapt(x, v, f, free, dt, alpha, npos, nmin, finc, fdec, dtmax, dtmin, alpha0, falpha,
+               amin):
+    """FIRE 2.0's reaction to the power P = F . v: after more than ``nmin`` downhill steps in
+    a row the step grows by ``finc`` (to ``dtmax``) and the mixing decays by ``falpha`` (to
+    ``amin``); uphill (P <= 0) the step shrinks by ``fdec`` (to ``dtmin``), the mixing resets
+    to ``alpha0`` and the system steps back half a step and stops. Returns (dt, alpha,
+    n_positive, went_uphill)."""
+    if power(f, v, free) > 0.0:
+        npos += 1
+        if npos > nmin:
+            dt = min(dt * finc, dtmax)
+            alpha = max(alpha * falpha, amin)
+        return dt, alpha, npos, False
+    dt = max(dt * fdec, dtmin)
+    uphill(x, v, free, dt)
+    return dt, alpha0, 0, True
+
+
 @kernel()
 def power(f, v, free):
     """FIRE's power P = F . v over the free degrees of freedom."""
@@ -220,17 +239,8 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
         if residual(f, free) < ftol:
             fs[0], fs[1], fs[2] = dt, alpha, npos
             return it, DONE
-        P = power(f, v, free)
-        if P > 0.0:
-            npos += 1
-            if npos > 5:
-                dt = min(dt * 1.1, dtmax)
-                alpha *= 0.99
-        else:
-            npos = 0
-            dt = max(dt * 0.5, dtmin)
-            alpha = 0.25
-            uphill(x, v, free, dt)
+        dt, alpha, npos, _ = fire_adapt(x, v, f, free, dt, alpha, npos, 5, 1.1, 0.5, dtmax,
+                                        dtmin, 0.25, 0.99, 0.0)
         vn2 = 0.0
         an2 = 0.0
         for n in range(N):

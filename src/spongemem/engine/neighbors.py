@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import prange
 
-from spongemem.engine.geometry import point_seg_param
+from spongemem.engine.geometry import point_seg_offset
 from spongemem.engine.jit import kernel
 
 # columns of the per-entry constants
@@ -40,9 +40,7 @@ def _dist(x, seg, i, j):
             n = seg[p, k]
             if n == c or n == d:
                 continue
-            t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-            dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
-            dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+            _, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
             dd = math.sqrt(dx * dx + dy * dy)
             if dd < best:
                 best = dd
@@ -132,10 +130,8 @@ def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl
                         if mx * mx + my * my >= (rr + hl[j]) ** 2:
                             continue
                         c, d = seg[j, 0], seg[j, 1]
-                        t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0],
-                                            x[d, 1])
-                        dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
-                        dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+                        _, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1],
+                                                     x[d, 0], x[d, 1])
                         if dx * dx + dy * dy >= rr * rr:
                             continue
                         dc = _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac)

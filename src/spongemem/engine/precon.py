@@ -25,10 +25,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from spongemem.engine.geometry import point_rect, point_seg_param
-from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
+from spongemem.engine.contact import indenter_probe, indenter_slots, punch_offset
+from spongemem.engine.geometry import point_seg_offset
+from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, fire_adapt, residual
 from spongemem.engine.jit import kernel
-from spongemem.engine.kernels import CP_KN, CP_KT, compute_forces, hinge_gradient
+from spongemem.engine.kernels import CP_KN, CP_KT, CP_MUS, compute_forces, hinge_gradient
 from spongemem.engine.neighbors import NB_DC, NB_KN
 from spongemem.engine.relax import _sync2
 
@@ -90,7 +91,8 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
     k = 0
     two = np.empty(2, np.int64)
     three = np.empty(3, np.int64)
-    w2 = np.empty(2)
+    w2 = np.empty(2)        # a segment's ends: stretching (1, -1)
+    wt = np.empty(2)        # a point at t along a segment: (1 - t, t)
     w3 = np.empty(3)
     w2[0], w2[1] = 1.0, -1.0
     one = np.empty(1, np.int64)
@@ -120,9 +122,7 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
         for e in range(nb_ptr[n], nb_ptr[n + 1]):
             j = nb_j[e]
             c, d = seg[j, 0], seg[j, 1]
-            t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-            dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
-            dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+            t, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
             lim = nb_p[e, NB_DC] + margin
             dd = dx * dx + dy * dy
             if dd >= lim * lim or dd <= 0.0:
@@ -132,7 +132,7 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
             w3[0], w3[1], w3[2] = 1.0, -(1.0 - t), -t
             kn = nb_p[e, NB_KN]
             k = _outer(rows, cols, vals, k, three, w3, dx / r, dy / r, kn)
-            if cp[3] > 0.0:
+            if cp[CP_MUS] > 0.0:
                 k = _outer(rows, cols, vals, k, three, w3, -dy / r, dx / r, kt * kn)
     for n in range(N):
         kw = 2.0 * cp[CP_KN] * node_E[n]
@@ -144,35 +144,26 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
                 if pl_mu[p, 0] > 0.0:
                     k = _outer(rows, cols, vals, k, one, w1, -pl[p, 3], pl[p, 2], kt * kw)
     for kk in range(K):
-        cx, cy, size = ind[kk, 1], ind[kk, 2], ind[kk, 3]
         fric = ind_mu[kk, 0] > 0.0
         for i in range(S):
             a, b = seg[i, 0], seg[i, 1]
-            for slot in range(2):
-                if ind[kk, 0] == 0.0:
-                    if slot == 1:
-                        break
-                    px, py, rad = cx, cy, size + seg_r[i]
-                else:
-                    px, py, rad = cx - size if slot == 0 else cx + size, cy, seg_r[i]
-                t = point_seg_param(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
-                nx = x[a, 0] + t * (x[b, 0] - x[a, 0]) - px
-                ny = x[a, 1] + t * (x[b, 1] - x[a, 1]) - py
+            for slot in range(indenter_slots(ind, kk)):
+                px, py, rad = indenter_probe(ind, kk, slot, seg_r[i])
+                t, dx, dy = point_seg_offset(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+                nx, ny = -dx, -dy
                 dist = math.sqrt(nx * nx + ny * ny)
                 if dist >= rad + margin or dist <= 0.0:
                     continue
                 two[0], two[1] = a, b
-                w2[0], w2[1] = 1.0 - t, t
+                wt[0], wt[1] = 1.0 - t, t
                 kn = 2.0 * cp[CP_KN] * seg_E[i]
-                k = _outer(rows, cols, vals, k, two, w2, nx / dist, ny / dist, kn)
+                k = _outer(rows, cols, vals, k, two, wt, nx / dist, ny / dist, kn)
                 if fric:
-                    k = _outer(rows, cols, vals, k, two, w2, -ny / dist, nx / dist, kt * kn)
-        w2[0], w2[1] = 1.0, -1.0
+                    k = _outer(rows, cols, vals, k, two, wt, -ny / dist, nx / dist, kt * kn)
         if ind[kk, 0] != 1.0:
             continue
         for n in range(N):
-            qx, qy = point_rect(x[n, 0], x[n, 1], cx - size, cy, cx + size, cy + ind[kk, 4])
-            nx, ny = x[n, 0] - qx, x[n, 1] - qy
+            nx, ny = punch_offset(x[n, 0], x[n, 1], ind, kk)
             dist = math.sqrt(nx * nx + ny * ny)
             if dist >= node_r[n] + margin or dist <= 0.0:
                 continue
@@ -215,10 +206,6 @@ class Preconditioner:
         self.factorisations += 1
         # iterations a factorisation costs, from its fill (deterministic, unlike a timing)
         self.payback = int(PAYBACK * (L.nnz + U.nnz) / max(1, self.idx.size))
-
-    def solve(self, f: np.ndarray, out: np.ndarray) -> None:
-        """out = P^-1 f over the free degrees of freedom, 0 elsewhere (m)."""
-        lu_solve(f, out, self.idx, self.work, *self.factors)
 
 
 @kernel()
@@ -272,18 +259,10 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
             fs[0], fs[1], fs[2] = dt, alpha, npos
             return it, REFRESH
         lu_solve(f, a, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux)
-        P = power(f, v, free)
-        if P > 0.0:
-            npos += 1
-            if npos > nmin:
-                dt = min(dt * finc, dtmax)
-                alpha *= falpha
-        else:
-            npos = 0
-            dt = max(dt * fdec, dtmin)
-            alpha = alpha0
+        dt, alpha, npos, up = fire_adapt(x, v, f, free, dt, alpha, npos, nmin, finc, fdec,
+                                         dtmax, dtmin, alpha0, falpha, 0.0)
+        if up:
             fs[10] += 1.0
-            uphill(x, v, free, dt)
         vn2 = 0.0
         an2 = 0.0
         for n in range(N):

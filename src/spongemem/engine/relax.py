@@ -22,8 +22,9 @@ import math
 
 import numpy as np
 
-from spongemem.engine.geometry import point_rect, point_seg_param
-from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, power, residual, uphill
+from spongemem.engine.contact import punch_offset
+from spongemem.engine.geometry import point_seg_offset
+from spongemem.engine.integrate import DONE, MAXITER, REBUILD, _book, fire_adapt, residual
 from spongemem.engine.jit import kernel
 from spongemem.engine.kernels import CP_KN, CP_KT, CP_MUS, compute_forces
 from spongemem.engine.neighbors import NB_DC, NB_KN
@@ -36,11 +37,10 @@ FIRE_DR = {"dt0": 0.5, "dtmax": 1.2, "dtmin": 0.01, "nmin": 5.0, "finc": 1.1, "f
 @kernel(inline="always")
 def _body_dist(px, py, ind, k):
     """Distance (m) from a point to indenter k's surface."""
-    cx, cy, size = ind[k, 1], ind[k, 2], ind[k, 3]
     if ind[k, 0] == 0.0:
-        return math.sqrt((px - cx) ** 2 + (py - cy) ** 2) - size
-    qx, qy = point_rect(px, py, cx - size, cy, cx + size, cy + ind[k, 4])
-    return math.sqrt((px - qx) ** 2 + (py - qy) ** 2)
+        return math.sqrt((px - ind[k, 1]) ** 2 + (py - ind[k, 2]) ** 2) - ind[k, 3]
+    dx, dy = punch_offset(px, py, ind, k)
+    return math.sqrt(dx * dx + dy * dy)
 
 
 @kernel(inline="always")
@@ -95,9 +95,7 @@ def dr_masses(x, margin, cp, pl_mu, seg, seg_k, seg_l0, hinge, h_k, h_th0, nb_pt
         for e in range(nb_ptr[n], nb_ptr[n + 1]):
             j = nb_j[e]
             c, d = seg[j, 0], seg[j, 1]
-            t = point_seg_param(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-            dx = x[n, 0] - x[c, 0] - t * (x[d, 0] - x[c, 0])
-            dy = x[n, 1] - x[c, 1] - t * (x[d, 1] - x[c, 1])
+            _, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
             lim = nb_p[e, NB_DC] + margin
             dd = dx * dx + dy * dy
             if dd < lim * lim:
@@ -175,17 +173,8 @@ def fire_dr_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, md
         if residual(f, free) < ftol:
             fs[0], fs[1], fs[2] = dt, alpha, npos
             return it, DONE
-        P = power(f, v, free)
-        if P > 0.0:
-            npos += 1
-            if npos > nmin:
-                dt = min(dt * finc, dtmax)
-                alpha = max(alpha * falpha, amin)
-        else:
-            npos = 0
-            dt = max(dt * fdec, dtmin)
-            alpha = alpha0
-            uphill(x, v, free, dt)
+        dt, alpha, npos, _ = fire_adapt(x, v, f, free, dt, alpha, npos, nmin, finc, fdec, dtmax,
+                                        dtmin, alpha0, falpha, amin)
         vn2 = 0.0
         an2 = 0.0
         for n in range(N):
