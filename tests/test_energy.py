@@ -1,5 +1,6 @@
 """Invariants of the explicit integrator: energy conservation and determinism."""
 import numpy as np
+import pytest
 
 import spongemem as sm
 from spongemem.engine import Contact, Floor, Plate, Simulation
@@ -60,3 +61,60 @@ def test_determinism():
     np.testing.assert_array_equal(a.v, b.v)
     np.testing.assert_array_equal(a.neighbors.xi, b.neighbors.xi)
     np.testing.assert_array_equal(a.hist_pl, b.hist_pl)
+
+
+def _bent_rod_probe(turn):
+    """A two-segment rod (segments of length h) bent by ``turn`` (rad) at node 1 and a
+    one-segment probe rod (nodes 3, 4) of length h / 2 whose tip is placed near the joint,
+    pointing away from it (so that its far end stays clear of the bent rod's end caps)."""
+    from spongemem.network import Network
+    R, h = 5e-5, 2.5e-4
+    nodes = np.array([[-h, 0.0], [0.0, 0.0], [h * np.cos(turn), h * np.sin(turn)],
+                      [0.0, 20 * h], [0.0, 21 * h]])     # the probe starts far away
+    one = lambda v: np.full(2, v)  # noqa: E731
+    mat = sm.Material(E=1e6)
+    net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(mat.E), one(0.3),
+                  one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
+                  np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
+    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
+                     gravity=0.0)
+    return sim, R, h, 0.5 * sim.cp[0] * mat.E * R * R
+
+
+@pytest.mark.parametrize("turn_deg", [30, 60, 120, 150])
+def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
+    """Frictionless rod-rod contact is conservative: along any path of a rod tip round the joint
+    of a bent rod, on its convex and its concave side, the contact energy changes by the work
+    of the contact force (trapezoid rule, 80 steps per path of length r, overlaps below r). Counting each flank
+    with an interior closest point but not the joint's overlap twice (the inclusion-exclusion
+    of the two capsules) is what keeps it continuous in the crook: without it the energy
+    jumped by 1.7-2.8 x k_n r^2 / 2 where the tip's closest point on one flank reached the
+    joint, and FIRE could not settle frictionless packings with tips wedged in crooks."""
+    sim, R, h, scale = _bent_rod_probe(np.radians(turn_deg))
+    rng = np.random.default_rng(turn_deg)
+    worst, touched = 0.0, 0
+    for _ in range(100):
+        p0 = rng.uniform(-2.2 * R, 2.2 * R, 2)
+        d = rng.normal(size=2)
+        d *= R / np.linalg.norm(d)
+        E, F, P, deep = [], [], [], False
+        for s in np.linspace(0.0, 1.0, 81):
+            p = p0 + s * d
+            sim.x[3] = p
+            sim.x[4] = p + 0.5 * h * p / np.linalg.norm(p)
+            sim.xp[:] = sim.x
+            sim.neighbors.build(sim.x)
+            sim._evaluate(0.0)
+            # overlaps beyond r are far outside what a run allows (< 0.05 r): skip the path
+            deep |= sim.contact_summary()["min_distance_ratio"] < 0.5
+            E.append(sim.energies()["contact_normal"])
+            F.append(sim.f[3:5].copy())
+            P.append(sim.x[3:5].copy())
+        E, F, P = np.array(E), np.array(F), np.array(P)
+        if deep or not np.any(E > 0):
+            continue
+        touched += 1
+        work = -0.5 * np.sum((F[1:] + F[:-1]) * np.diff(P, axis=0), axis=(1, 2))
+        worst = max(worst, float(np.max(np.abs(np.diff(E) - work))) / scale)
+    assert touched >= 10
+    assert worst < 1e-2

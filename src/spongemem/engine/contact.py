@@ -113,6 +113,25 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, g
 
 
 @kernel(inline="always")
+def _concave_corner(x, n, d, dc, kn, fb, st):
+    """Take the joint d of two segments out once where node n has an interior closest point on
+    both (inclusion-exclusion of the two capsules' overlap): the energy then stays continuous,
+    and C1, where n's closest point on one of them moves onto the joint. Elastic normal part
+    only: the two flank contacts carry the friction and damping."""
+    dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
+    dist = math.sqrt(dx * dx + dy * dy)
+    if dist >= dc or dist == 0.0:
+        return
+    delta = dc - dist
+    fx, fy = kn * delta * dx / dist, kn * delta * dy / dist
+    fb[n, 0] -= fx
+    fb[n, 1] -= fy
+    fb[d, 0] += fx
+    fb[d, 1] += fy
+    st[E_CN] -= 0.5 * kn * delta * delta
+
+
+@kernel(inline="always")
 def _other_at(i, slot, seg_next):
     """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
     if slot == 1:
@@ -163,6 +182,9 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
                 if q + 1 < f:
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
+                if q + 1 < f and t < 1.0 and t_next > 0.0:
+                    _concave_corner(x, n, d, min(nb_p[q, NB_DC], nb_p[q + 1, NB_DC]),
+                                    nb_p[q, NB_KN], fb, st)
                 if t <= 0.0 and q > e:
                     active = False          # the corner at c belongs to the segment before
                 elif t >= 1.0 and q + 1 < f:
