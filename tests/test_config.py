@@ -40,6 +40,7 @@ def test_defaults_and_example_parse():
     ({"steps": [{"type": "repeat", "times": 2, "steps": [{"type": "hold", "time": -1}]}]},
      "steps[0].steps[0].time:"),
     ({**BASE, "solver": {"mode": "fast"}}, "solver.mode:"),
+    ({**BASE, "steps": [{"type": "solver", "mode": "fast"}]}, "steps[0].mode:"),
 ])
 def test_bad_fields_are_named(data, field):
     assert field in _err(data)

@@ -109,3 +109,33 @@ def test_held_indentation_relaxes_with_kelvin_voigt(tmp_path):
     assert r._relax(1e-6).converged
     F_static = r.sim.indenters[0].force[1]
     assert 0 < F_static < F[-1]
+
+
+def test_solver_step_switches_to_quasistatic_increments(tmp_path):
+    """A ``solver`` step changes how the bodies move from there on: a quasi-static compression
+    relaxes after every plate increment (r / 2 per plate by default), a rate one once."""
+    gamma = 0.1
+    rate = Runner(_cfg([{"type": "compress", "gamma": gamma}]), tmp_path / "rate")
+    rate.run()
+    qs = Runner(_cfg([{"type": "solver", "mode": "quasistatic"},
+                      {"type": "compress", "gamma": gamma}]), tmp_path / "qs")
+    qs.run()
+    increments = math.ceil(0.5 * gamma * qs.net.width / (0.5 * qs.r))
+    assert rate.relaxations == 2                     # the pristine network, then the settle
+    assert qs.relaxations == 1 + increments
+    assert qs.mode == "quasistatic" and rate.mode == "rate"
+
+
+def test_erase_compares_with_the_cycles_since_the_last_reset(tmp_path):
+    """After a reset the erase check refers to the new reference compression: its cycles are
+    the dents to erase, not those of the run before the reset."""
+    cyc = [{"type": "compress", "gamma": 0.2}, {"type": "indent", "depth": L},
+           {"type": "withdraw"}]
+    r = Runner(_cfg(cyc + [{"type": "reset"}] + cyc + [{"type": "release"},
+                                                       {"type": "compress", "gamma": 0.2}]),
+               tmp_path)
+    r.run()
+    run = load_run(tmp_path)
+    first = np.asarray(run["cycles"]["first_record"])
+    since = int(run["erase"]["since"][0])
+    assert len(first) == 2 and first[0] < since <= first[1] < int(run["erase"]["record"][0])

@@ -149,9 +149,12 @@ def _erase(r: _Run) -> Claim:
     k = 0
     g, rec = float(er["gamma"][k]), int(er["record"][k]) if "record" in er else -1
     node = float(er["node_rms"][k]) if "node_rms" in er else math.nan
+    # the cycles written between the reference compression (after a reset, if any) and the
+    # erase: their dents are the ones to erase, their first loading the curve to reproduce
+    since = int(er["since"][k]) if "since" in er else 0
     first = r.col("first_record")
     at = np.isclose(r.col("gamma"), g, atol=1e-3) & (r.col("mu") > 0)
-    before = np.nonzero(at & (first < rec))[0]
+    before = np.nonzero(at & (first >= since) & (first < rec))[0]
     after = np.nonzero(at & (first >= rec))[0]
     left = float(er["I_d_old_sites"][k])
     dent = float(np.mean(r.col("I_d_surface")[before])) if before.size else math.nan

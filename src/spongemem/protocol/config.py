@@ -212,6 +212,15 @@ class SetFriction(_Step):
     bodies: bool = True
 
 
+class SetSolver(_Step):
+    """Change how the bodies move from here on (``solver.mode``, ``solver.inertial_number``):
+    for instance rate-mode P2 cycles, then a quasi-static erase check. A ``reset`` keeps it."""
+
+    type: Literal["solver"]
+    mode: Literal["rate", "quasistatic"]
+    inertial_number: float | None = Field(None, gt=0, le=0.3)
+
+
 class Reset(_Step):
     """Start again from the pristine network (gamma = 0, no contact history)."""
 
@@ -255,12 +264,12 @@ class Repeat(_Step):
     steps: list["Step"] = Field(min_length=1)
 
 
-Step = Annotated[Union[Compress, Release, Indent, Withdraw, Hold, SetFriction, Reset, P1, P2,
-                       Repeat], Field(discriminator="type")]
+Step = Annotated[Union[Compress, Release, Indent, Withdraw, Hold, SetFriction, SetSolver, Reset,
+                       P1, P2, Repeat], Field(discriminator="type")]
 Repeat.model_rebuild()
 
-_STEP_NAMES = {"compress", "release", "indent", "withdraw", "hold", "friction", "reset", "p1",
-               "p2", "repeat"}
+_STEP_NAMES = {"compress", "release", "indent", "withdraw", "hold", "friction", "solver", "reset",
+               "p1", "p2", "repeat"}
 
 
 class RunConfig(_Strict):
@@ -296,11 +305,13 @@ class RunConfig(_Strict):
 
 
 def _loc(loc) -> str:
-    out = ""
+    out, prev = "", None
     for part in loc:
+        tag = isinstance(prev, int) and part in _STEP_NAMES    # steps[k].<type>: pydantic's tag
+        prev = part
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in _STEP_NAMES or part in ("list[function-after[_positive(), float]]",) or \
+        elif tag or part in ("list[function-after[_positive(), float]]",) or \
                 part.startswith(("list[", "DepthRange", "function-")):
             continue
         else:

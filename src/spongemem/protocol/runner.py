@@ -51,7 +51,7 @@ def build_network(cfg: C.RunConfig):
 
 @dataclass
 class _Op:
-    kind: str                 # compress, release, indent, withdraw, hold, friction, reset
+    kind: str                 # compress, release, indent, withdraw, hold, friction, solver, reset
     step: int
     value: float = 0.0
     flag: bool = True
@@ -83,6 +83,8 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
                 ops.append(_Op("hold", q, s.time))
             elif isinstance(s, C.SetFriction):
                 ops.append(_Op("friction", q, s.mu, flag=s.bodies))
+            elif isinstance(s, C.SetSolver):
+                ops.append(_Op("solver", q, s.inertial_number or 0.0, mode=s.mode))
             elif isinstance(s, C.Reset):
                 ops.append(_Op("reset", q))
             elif isinstance(s, C.P2):
@@ -128,6 +130,7 @@ class Runner:
         self.l = float(np.mean(self.net.rod_lengths()))
         self.r = float(np.mean(self.net.rod_radius))
         self.mu = cfg.contact.mu
+        self.mode, self.inertial = cfg.solver.mode, cfg.solver.inertial_number
         self.ops = expand(cfg)
         self.progress = progress or (lambda frac, text: None)
         binw = cfg.output.profile_bin or self.l / 4
@@ -169,6 +172,7 @@ class Runner:
         self.reference = None
         self.sites: list[tuple[float, float]] = []
         self.erase_ref: dict[float, np.ndarray] = {}
+        self.erase_since: dict[float, int] = {}     # record at which each reference was taken
         self._relax(self.cfg.solver.rtol)
         self.pristine = self.sim.x.copy()
         self.release_rms = math.nan
@@ -233,7 +237,7 @@ class Runner:
         dist = max(float(np.linalg.norm(t - p)) for (_, t), p in zip(targets, starts))
         if dist == 0.0:
             return
-        if sol.mode == "quasistatic":
+        if self.mode == "quasistatic":
             inc = min(spacing, sol.depth_increment or self.l / 4) if phase in ("load", "unload") \
                 else (sol.plate_increment or 0.5 * self.r)
             n = max(1, math.ceil(dist / inc))
@@ -241,7 +245,7 @@ class Runner:
             n = max(1, math.ceil(dist / spacing))
         for k in range(1, n + 1):
             goal = [p + (t - p) * k / n for (_, t), p in zip(targets, starts)]
-            if sol.mode == "quasistatic":
+            if self.mode == "quasistatic":
                 for (b, _), g in zip(targets, goal):
                     b.position = g
                 self._relax(sol.rtol)
@@ -257,7 +261,7 @@ class Runner:
                     b.position = g.copy()
             if k < n:
                 self._record(op.step, cycle, phase)
-        if sol.mode == "rate" and sol.settle:
+        if self.mode == "rate" and sol.settle:
             self._relax(sol.rtol)
         self._record(op.step, cycle, phase)
 
@@ -265,7 +269,7 @@ class Runner:
         # plates and indenters move at the same speed I_n l / T_b: the material next to a
         # plate then moves as fast as the material under the punch (a faster plate loads the
         # sample through inertia and numerical drag, not through its rods)
-        return self.cfg.solver.inertial_number * self.l / self.T_b
+        return self.inertial * self.l / self.T_b
 
     # ------------------------------------------------------------------ operations
     def _set_gamma_targets(self, gamma, mode):
@@ -307,9 +311,11 @@ class Runner:
                 self.writer.erase({"gamma": gamma, "I_d_old_sites": float(np.nanmean(dents)),
                                    "rms": float(np.sqrt(np.mean((new - old)[both] ** 2))),
                                    "sites": len(self.sites), "node_rms": self.release_rms,
-                                   "record": self.writer.records})
+                                   "record": self.writer.records,
+                                   "since": self.erase_since[key]})
                 self.sites = []
-            self.erase_ref.setdefault(key, new)
+            if key not in self.erase_ref:
+                self.erase_ref[key], self.erase_since[key] = new, self.writer.records
 
     def _packing(self, gamma):
         """Rod area fraction per height band (bands of H0/8) and the top surface after a
@@ -468,6 +474,9 @@ class Runner:
                     self.sim.set_friction(op.value, bodies=op.flag)
                     self.zero, self.reference = {}, None
                     self._relax(self.cfg.solver.rtol)
+                elif op.kind == "solver":
+                    self.mode = op.mode
+                    self.inertial = op.value or self.inertial
                 elif op.kind == "reset":
                     self._new_sim()
                     self._record(op.step, -1, "idle")

@@ -86,6 +86,8 @@ def erase_columns() -> dict:
         "node_rms": c((), ("erase",), "m", "RMS node displacement from the pristine network "
                       "after the release (NaN: not measured)"),
         "record": c((), ("erase",), "", "series record at which the re-compression ended", "i8"),
+        "since": c((), ("erase",), "", "series record at which the reference it is compared "
+                   "with was taken", "i8"),
     }
 
 
