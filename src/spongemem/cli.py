@@ -120,12 +120,12 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
          quick: bool = typer.Option(False, help="A smaller, faster network (for a first look).")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), and the plastic P2 again with mu = 0."""
-    from spongemem.demo import GEOMETRY_NOTE, demo_config
+    from spongemem.demo import GEOMETRY_NOTE, MOTION_NOTE, demo_config
     from spongemem.studies import shipped_tables
 
     _execute(demo_config(quick=quick), out, "demo",
-             appendix="## The demo's geometry and the parameter studies\n\n" + GEOMETRY_NOTE
-             + "\n\n" + shipped_tables())
+             appendix="## The demo's geometry, its motion and the parameter studies\n\n"
+             + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())
 
 
 @app.command()

@@ -1,10 +1,11 @@
 """The embedded default run of ``spongemem demo``: the paper's experiment in one command.
 
 On a 2D honeycomb: compress to an elastic strain and run P2; release; compress to a plastic
-strain and run P2; release and re-compress (the erase check) and indent once more; then from
-the pristine network the same plastic P2 with rod-rod mu = 0 (friction is the cause; the
-plates, floor and punch keep mu = 0.5, since with frictionless plates the whole sample slides
-and re-buckles under the punch, which is a different experiment).
+strain and run P2; from the pristine network, quasi-statically, compress to the plastic strain,
+indent, withdraw, release, re-compress and indent again (the erase check); then from the
+pristine network the same plastic P2 with rod-rod mu = 0 (friction is the cause; the plates,
+floor and punch keep mu = 0.5, since with frictionless plates the whole sample slides and
+re-buckles under the punch, which is a different experiment).
 """
 from __future__ import annotations
 
@@ -20,19 +21,25 @@ def demo_dict(quick: bool = False) -> dict:
     nx, ny = (6, 4) if quick else (10, 5)
     p2 = {"type": "p2", "I_c": [2 * L, 2.5 * L, 3 * L]}
     p2_short = {"type": "p2", "I_c": [2 * L, 3 * L]}
+    indent = {"type": "indent", "depth": 2 * L}
+    qs, rate = ({"type": "solver", "mode": m} for m in ("quasistatic", "rate"))
     return {
         "name": "demo-quick" if quick else "demo",
         "network": {"kind": "honeycomb", "nx": nx, "ny": ny, "l": L, "r": R, "segments": 4,
                     "perturbation": 0.05, "seed": 1},
         "contact": {"mu": 0.5},
         "indenters": [{"name": "indenter", "shape": "flat", "width": 4 * L}],
-        "solver": {"mode": "rate", "inertial_number": 0.05, "max_iter": 10_000},
+        "solver": {"mode": "rate", "inertial_number": 0.05, "max_iter": 10_000,
+                   "plate_increment": R},
         "output": {"samples_per_rod": 8, "snapshots": True},
         "steps": [
             {"type": "compress", "gamma": ELASTIC}, p2_short, {"type": "release"},
-            {"type": "compress", "gamma": PLASTIC}, p2, {"type": "release"},
-            {"type": "compress", "gamma": PLASTIC}, {"type": "indent", "depth": 2 * L},
-            {"type": "withdraw"},
+            {"type": "compress", "gamma": PLASTIC}, p2,
+            # the erase check, quasi-static (see ERASE_NOTE): compress, indent, withdraw,
+            # release (at the rate: it only has to come back), re-compress, indent again
+            {"type": "reset"}, qs, {"type": "compress", "gamma": PLASTIC}, indent,
+            {"type": "withdraw"}, rate, {"type": "release"}, qs,
+            {"type": "compress", "gamma": PLASTIC}, indent, {"type": "withdraw"}, rate,
             # the control: rod-rod friction off, plates, floor and punch unchanged
             {"type": "reset"}, {"type": "friction", "mu": 0.0, "bodies": False},
             {"type": "compress", "gamma": PLASTIC}, p2_short,
@@ -73,3 +80,55 @@ gamma = 0.6 its struts are packed (rod area fraction 0.7-0.9 over the height) an
 which stable configuration a cycle ends in changes with perturbations as small as the
 recording interval, so single runs scatter by about 0.1 I_c: compare states over seeds
 (`spongemem sweep ... --seeds N`)."""
+
+
+MOTION_NOTE = """\
+### How the bodies move, and what it changes
+
+The demo's cycles run at a constant rate, inertial number I_n = 0.05: plates and punch move
+at I_n l / T_b, mass-proportional damping 1/T_b takes out the ringing, and a relaxation ends
+every move. Its erase check runs quasi-statically (plate jumps of r, depth jumps of l/8, each
+relaxed to equilibrium), switched by `solver` steps. `python -m spongemem.studies.motion` runs
+the same steps both ways on the demo network (table below). What it and the runs behind this
+change showed:
+
+- **At a constant rate the compression carries drag.** Initial modulus 4.4e4 Pa against
+  2.7e4 Pa quasi-statically, gamma_c 0.089 against 0.164. So the summary's compression
+  observables and claim 8 come from a quasi-static compression when the run has one as deep
+  as its deepest rate one (here the erase check's).
+- **Rate-mode re-compression is chaotic.** After a release the network is back within
+  5e-4 to 2e-3 l of the pristine one. Re-compressed at I_n = 0.05 its surface still ends
+  0.14-0.31 l (RMS) from the first compression's, and the fluctuations of the fresh loading
+  curve do not correlate with the first (-0.17 to 0.09). Quasi-statically the numbers are
+  0.015 l and 0.95 (demo, one cycle before the release), or 0.103 l and 0.99 (study, three
+  P2 cycles). Lower rates converge slowly. These single-seed figures were measured before the
+  concave-joint contact fix, as the surface RMS between two compressions to 0.6: I_n = 0.1:
+  0.09 l; 0.05: 0.20 l; 0.02: 0.06 l; 0.01: 0.03 l; quasi-static: 0.013 l.
+- **In 2D the grip is a rate effect.** The flat punch's return force reaches -0.17 to -0.29 mN
+  at I_n = 0.05 and is exactly 0 quasi-statically; round indenters show none at either rate
+  (grip study). The drag of the moving network, passed to the punch through friction on its
+  flanks, is what pulls the punch down. Claim 4 holds in the demo only because its cycles run
+  at a rate. Quasi-static 2D shows no grip, which leaves it to the 3D networks, as the issue
+  foresaw.
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.09, 0.12, 0.14 (P2 to 2, 2.5 and 3 l),
+  and 0.007, 0.037 with rod-rod mu = 0. At the rate: 0.08, 0.18, 0.26, and -0.09, -0.05.
+  Either way the first cycle sits near the 0.1 threshold, and single runs of this buckled
+  packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
+
+### Localisation (claim 7)
+
+On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the demo's punch
+and motion, 3 seeds):
+- **Elastic state.** D = 0.25 +- 0.02 mm, with at least 19 D of free surface beside the punch.
+- **Plastic state (gamma = 0.6).** The punch pushes down the whole top. The paper-form D is
+  0.68, 0.03 and 0.65 mm, with errors of 25-120 %. The free-amplitude D is 4.5-9.3 mm, with
+  A = 0.24-0.36 I_c. The dents mostly spring back: I_d/I_c = 0.10, 0.002, 0.02.
+
+So the simulation does not reproduce D(plastic) < D(elastic).
+
+This is consistent with the following picture, which was not tested further. At gamma = 0.6
+the 2D honeycomb is a compacted layer (rod area fraction 0.7-0.9 over most of the height, less
+in the bottom band) that spreads the punch's load across the sample. At gamma = 0.1 the open
+cells under the punch collapse locally. The demo's plastic dents depend on its narrow sample,
+whose plates are about 1.5 l from the punch's edges at gamma = 0.6.
+"""

@@ -236,12 +236,16 @@ def _compression(r: _Run) -> Claim:
     if gc is None or sel.sum() < 6:
         return Claim(8, "compression: linear, plateau, densification", "-",
                      "plateau slope <= 1/5 of the initial one, then stiffening", "n/a")
-    # the deepest compression that starts from gamma = 0 (the erased sample)
-    idx = np.nonzero(sel)[0]
-    segs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
-    g = np.asarray(ser["gamma"], float)
-    segs = [q for q in segs if g[max(q[0] - 1, 0)] < 0.01] or segs
-    seg = max(segs, key=lambda q: g[q].max())
+    recs = r.run.get("attrs", {}).get("compression_records")
+    if recs is not None and len(recs) == 2:
+        seg = np.arange(int(recs[0]), int(recs[1]) + 1)   # the curve the summary was taken from
+    else:
+        # the deepest compression that starts from gamma = 0 (the erased sample)
+        idx = np.nonzero(sel)[0]
+        segs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
+        g = np.asarray(ser["gamma"], float)
+        segs = [q for q in segs if g[max(q[0] - 1, 0)] < 0.01] or segs
+        seg = max(segs, key=lambda q: g[q].max())
     E0, E1, E2 = compression_slopes(ser["gamma"][seg], ser["sigma_plate"][seg], gc, gd)
     ok = None if not np.isfinite(E0 + E1) else bool(E1 <= 0.2 * E0 and (E2 > E1 if np.isfinite(E2)
                                                                          else False))

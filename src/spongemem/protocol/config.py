@@ -378,6 +378,7 @@ inertial_number = 0.02  # loading rate x rod bending period; << 1 is quasi-stati
 # settle = false        # keep the viscous (tau > 0) state after moves, e.g. before a "hold"
 # viscosity = "auto"    # Kelvin-Voigt: "implicit" (elastic step), "explicit" or "auto"
 # relax = "precon"      # relaxation: "precon" (factorised stiffness), "fire" or "dr"
+# plate_increment = 2.5e-5  # quasistatic: plate jump per relaxation, m (default r/2)
 
 # [model]               # run a reduced model instead of the network (same steps, files)
 # kind = "block"        # "block", "chain" or "preisach"
@@ -398,6 +399,10 @@ I_c = [5e-4, 1e-3, 1.5e-3]
 
 [[steps]]
 type = "release"        # the erase
+
+# [[steps]]             # switch how the bodies move from here on (until the next one)
+# type = "solver"
+# mode = "quasistatic"  # "rate" or "quasistatic"; optional inertial_number
 
 [[steps]]
 type = "compress"

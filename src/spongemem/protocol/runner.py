@@ -141,7 +141,8 @@ class Runner:
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
         self._new_sim()
-        self.loading_curves: list[tuple[list, list]] = []
+        self.loading_curves: list[tuple] = []
+        self.compression_records: list[int] = []
 
     # ------------------------------------------------------------------ set-up
     def _new_sim(self):
@@ -300,8 +301,9 @@ class Runner:
         if phase == "compress":
             self._packing(gamma)
             ser = self.writer.h5.f["series"]
-            self.loading_curves.append((ser["gamma"][first - 1 if first else 0:],
-                                        ser["sigma_plate"][first - 1 if first else 0:], g0))
+            a = first - 1 if first else 0
+            self.loading_curves.append((ser["gamma"][a:], ser["sigma_plate"][a:], g0,
+                                        (a, self.writer.records - 1), self.mode == "quasistatic"))
             key = round(gamma, 6)
             new = self.profile()
             if key in self.erase_ref and self.sites and g0 == 0.0:
@@ -485,18 +487,23 @@ class Runner:
             self.writer.set_compression(self._compression())
             self.writer.close({"relaxations": self.relaxations,
                                "unconverged_relaxations": self.unconverged,
-                               "worst_residual_over_force_scale": self.worst_residual})
+                               "worst_residual_over_force_scale": self.worst_residual,
+                               "compression_records": self.compression_records})
         return self.writer.summary()
 
     def _compression(self):
-        """Compression observables of the longest loading curve that starts from gamma = 0."""
-        best = None
-        for g, sig, g0 in self.loading_curves:
-            if g0 == 0.0 and (best is None or g.max() > best[0].max()):
-                best = (np.asarray(g), np.asarray(sig))
+        """Compression observables of the deepest loading curve that starts from gamma = 0, a
+        quasi-static one where two are as deep (a rate curve carries the drag of the moving
+        sample); its first and last record go into ``self.compression_records``."""
+        best, key = None, None
+        for g, sig, g0, recs, qs in self.loading_curves:
+            k = (round(float(np.max(g)), 9), qs)
+            if g0 == 0.0 and (key is None or k > key):
+                best, key = (np.asarray(g), np.asarray(sig), recs), k
         if best is None:
             return {}
-        return compression_observables(*best)
+        self.compression_records = list(best[2])
+        return compression_observables(*best[:2])
 
 
 def make_runner(cfg: C.RunConfig, out, progress=None):

@@ -12,7 +12,7 @@ from importlib import resources
 def shipped_tables() -> str:
     """The shipped study tables (Markdown), headings demoted to fit into a report."""
     parts = []
-    for name in ("grip.md", "localisation.md"):
+    for name in ("grip.md", "localisation.md", "motion.md"):
         p = resources.files(__package__) / "results" / name
         if p.is_file():
             parts.append(p.read_text().replace("# ", "### ", 1))
