@@ -104,12 +104,18 @@ change showed:
   P2 cycles). Lower rates converge slowly. These single-seed figures were measured before the
   concave-joint contact fix, as the surface RMS between two compressions to 0.6: I_n = 0.1:
   0.09 l; 0.05: 0.20 l; 0.02: 0.06 l; 0.01: 0.03 l; quasi-static: 0.013 l.
-- **In 2D the grip is a rate effect.** The flat punch's return force reaches -0.17 to -0.29 mN
-  at I_n = 0.05 and is exactly 0 quasi-statically; round indenters show none at either rate
-  (grip study). The drag of the moving network, passed to the punch through friction on its
-  flanks, is what pulls the punch down. Claim 4 holds in the demo only because its cycles run
-  at a rate. Quasi-static 2D shows no grip, which leaves it to the 3D networks, as the issue
-  foresaw.
+- **In 2D the grip comes from the rate compression.** On a sample compressed at
+  I_n = 0.05 the flat punch's return force reaches -0.17 to -0.29 mN. After a quasi-static
+  compression it is exactly 0, whether the punch then moves at I_n = 0.05, at 0.02 or
+  quasi-statically. Those three give F_max 3.2, 2.7 and 3.7 mN, loop areas 494, 355 and
+  535 nJ, and I_d/I_c 0.17, 0.22 and 0.09, against 8.7 mN and 2.4 uJ on the demo's
+  rate-compressed sample (cycle 2). So the grip, and most of the stiffness of the plastic
+  loops, belong to the packing that a rate compression leaves, not to the punch's speed.
+  Presumably the drag of the moving sample compacts it from the plates inward; this was not
+  tested. Claim 4 holds
+  in the demo only because its plastic sample is compressed at a rate. A quasi-static 2D
+  sample shows no grip, which leaves it to the 3D networks, as the issue foresaw. Round
+  indenters show none at either rate (grip study).
 - **Dents and friction.** Quasi-statically I_d/I_c = 0.09, 0.12, 0.14 (P2 to 2, 2.5 and 3 l),
   and 0.007, 0.037 with rod-rod mu = 0. At the rate: 0.08, 0.18, 0.26, and -0.09, -0.05.
   Either way the first cycle sits near the 0.1 threshold, and single runs of this buckled
