@@ -45,3 +45,21 @@ def test_compression_slopes_of_a_three_line_curve():
     assert E0 == pytest.approx(1e5, rel=1e-9)
     assert E1 == pytest.approx(1e4, rel=1e-9)
     assert E2 == pytest.approx(2.1e5, rel=1e-9)
+
+
+def test_localisation_needs_a_significant_difference():
+    """Claim 7 counts only a plastic D below the elastic one by more than the combined
+    standard error: a fit that leaves D unconstrained (a non-exponential profile) is no
+    evidence of localisation."""
+    import numpy as np
+    from spongemem.analysis.claims import _localisation, _Run
+
+    def run(D_err_plastic):
+        cyc = {"index": [0, 1], "gamma": [0.1, 0.6], "mu": [0.5, 0.5], "D": [3e-4, 1e-4],
+               "D_err": [2e-5, D_err_plastic], "x": [1e-2, 1e-2], "half_width": [1e-3, 1e-3],
+               "protocol": ["P2", "P2"]}
+        return _Run({"cycles": cyc, "series": {}, "x": np.array([0.0, 2e-2]),
+                     "summary": {"config": {"network": {"l": 5e-4}}}})
+
+    assert _localisation(run(3e-5)).status == "holds"
+    assert _localisation(run(3e-2)).status == "fails"

@@ -121,6 +121,26 @@ change showed:
   Either way the first cycle sits near the 0.1 threshold, and single runs of this buckled
   packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 
+### Over network seeds
+
+The demo config with `network.seed` = 1 (this report), 2 and 3, one run each:
+
+| claim | seed 1 | seed 2 | seed 3 |
+|---|---|---|---|
+| 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
+| 2 plastic I_d/I_c | 0.15, 0.14, 0.17 | 0.26, 0.36, 0.33 | 0.09, 0.14, 0.16 |
+| 3 mu = 0 I_d/I_c | -0.09, -0.05 | 0.26, 0.15 | 0.19, 0.13 |
+| 4 min F_ind (mN) | -0.17 | -0.12 | 0 |
+| 5 surface RMS, dent left, correlation | 0.015 l, 4 %, 0.95 | 0.045 l, -5 %, 0.97 | 0.008 l, -4 %, 0.99 |
+| 6 alpha | 2.20 | 1.09 | 0.43 |
+| 8 plateau slope ratio | 7.7 | 67 | 10.9 |
+
+Claims 1, 5 and 8 hold on all three seeds, and claim 2 on two of them. Claim 3 holds on seed
+1 only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
+the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
+held by its elastic multistability as well as by friction. The dissipation exponent scatters
+with the rate-mode loops. Claim 9 fails on all three.
+
 ### Localisation (claim 7)
 
 On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the demo's punch

@@ -197,12 +197,15 @@ def _localisation(r: _Run) -> Claim:
         out.append((float(np.mean(D[s])), float(np.sqrt(np.sum(dD[s] ** 2)) / s.sum()),
                     float(np.min(free / D[s]))))
     (De, ee, fe), (Dp, ep, fp) = out
-    ok = None if not np.isfinite(De + Dp) else bool(Dp < De and min(fe, fp) >= 5.0)
+    # the difference must exceed its standard error: a fit that does not constrain D (a
+    # profile that is not exponential) must not count as a localised dent
+    ok = None if not np.isfinite(De + Dp) else bool(
+        De - Dp > math.hypot(ee, ep) and min(fe, fp) >= 5.0)
     return Claim(7, "plastic dent more localised",
                  f"D elastic {_f(De * 1e3)} +- {_f(ee * 1e3, '{:.2g}')} mm, plastic "
                  f"{_f(Dp * 1e3)} +- {_f(ep * 1e3, '{:.2g}')} mm; free surface >= "
-                 f"{_f(min(fe, fp), '{:.1f}')} D", "D(plastic) < D(elastic), with >= 5 D of free "
-                 "surface on each side", _status(ok))
+                 f"{_f(min(fe, fp), '{:.1f}')} D", "D(plastic) < D(elastic) by more than the standard "
+                 "error, with >= 5 D of free surface on each side", _status(ok))
 
 
 def _free_surface(r: _Run, sel):
