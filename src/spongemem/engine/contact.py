@@ -154,7 +154,11 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
     sides (taking only the closest segment of the piece flips the normal between the two there,
     and FIRE chatters). A touch whose closest point is a node m of the piece is left to m when m
     reaches n's rod between nodes, and is a node-node touch counted once (from the lower node
-    index) otherwise. The tangential spring moves with the contact round a corner.
+    index) otherwise. The tangential spring moves with the contact round a corner. Where n has
+    interior closest points on both segments at a joint (the crook of a bend) the joint's overlap
+    is taken out once, so that the frictionless energy is continuous there. The hand-over of a
+    node-node touch is not continuous in every configuration: the joint test of
+    ``tests/test_energy.py`` finds jumps only with overlaps above r, far beyond what runs allow.
     """
     ktr, mus, muk, gfrac = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD]
     for n in range(lo, hi):
