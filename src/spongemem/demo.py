@@ -150,6 +150,13 @@ and motion, 3 seeds):
   0.68, 0.03 and 0.65 mm, with errors of 25-120 %. The free-amplitude D is 4.5-9.3 mm, with
   A = 0.24-0.36 I_c. The dents mostly spring back: I_d/I_c = 0.10, 0.002, 0.02.
 
+Quasi-statically (same sample, seeds 1 and 2, throwaway script) the ordering is the same:
+- **Elastic state.** The surface beside the punch barely follows it: A = 0.15-0.20 I_c, with a
+  free-amplitude D of 0.67-0.69 mm, so the paper-form fit gives 0.035-0.039 mm.
+- **Plastic state.** The surface beside the punch follows it down: A = 0.62-0.72 I_c, with a
+  free-amplitude D of 0.59-0.76 mm and a paper-form D of 0.39-0.55 mm. The dents stay:
+  I_d/I_c = 0.13 and 0.08.
+
 So the simulation does not reproduce D(plastic) < D(elastic).
 
 This is consistent with the following picture, which was not tested further. At gamma = 0.6
