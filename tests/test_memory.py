@@ -76,3 +76,31 @@ def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
     block, chain = (fit_run(run, m)[0] for m in ("block", "chain"))
     print("rms / F_max: block", round(block.rms_rel, 4), "chain", round(chain.rms_rel, 4))
     assert chain.rms_rel < 0.5 * block.rms_rel
+
+
+@pytest.mark.slow
+def test_quasi_static_erase_restores_the_pristine_response(tmp_path):
+    """Claim 5 on the small network, moved quasi-statically as in the demo's erase check:
+    indent, release (back onto the floor), re-compress and indent again at the old site. The
+    network returns to the pristine one, the surface to the reference, the dent goes, and the
+    fresh loading curve repeats the first one's fluctuations (measured: node RMS 0.001 l,
+    surface RMS 0.017 l, dent left -1 %, correlation 1.00). Moved at I_n = 0.05 instead, the
+    same run fails: surface RMS 0.32 l, correlation 0.70."""
+    from spongemem.analysis.claims import evaluate
+    from spongemem.results.rundir import load_run
+
+    qs, rate = ({"type": "solver", "mode": m} for m in ("quasistatic", "rate"))
+    cycle = [qs, {"type": "indent", "depth": 2 * L}, {"type": "withdraw"}, rate]
+    cfg = parse_config({
+        "name": "erase",
+        "network": {"kind": "honeycomb", "nx": 6, "ny": 4, "l": L, "r": 8e-5, "segments": 4,
+                    "perturbation": 0.05, "seed": 1},
+        "contact": {"mu": 0.5}, "indenters": [{"shape": "flat", "width": 3 * L}],
+        "solver": {"inertial_number": 0.05, "plate_increment": 8e-5, "max_iter": 10_000},
+        "output": {"samples_per_rod": 8, "snapshots": False},
+        "steps": [qs, {"type": "compress", "gamma": 0.6}, *cycle, {"type": "release"},
+                  qs, {"type": "compress", "gamma": 0.6}, *cycle]})
+    run_config(cfg, tmp_path / "erase")
+    claim = next(c for c in evaluate(load_run(tmp_path / "erase")) if c.number == 5)
+    print(claim.measured)
+    assert claim.status == "holds", claim.measured
