@@ -141,7 +141,8 @@ class Runner:
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
         self._new_sim()
-        self.loading_curves: list[tuple] = []
+        # (gamma at the start, first record, last record, quasi-static) of each compression
+        self.loading_curves: list[tuple[float, int, int, bool]] = []
         self.compression_records: list[int] = []
 
     # ------------------------------------------------------------------ set-up
@@ -172,8 +173,8 @@ class Runner:
         self.zero: dict[str, float] = {}
         self.reference = None
         self.sites: list[tuple[float, float]] = []
-        self.erase_ref: dict[float, np.ndarray] = {}
-        self.erase_since: dict[float, int] = {}     # record at which each reference was taken
+        # per gamma: the reference surface for the erase check and the record it was taken at
+        self.erase_ref: dict[float, tuple[np.ndarray, int]] = {}
         self._relax(self.cfg.solver.rtol)
         self.pristine = self.sim.x.copy()
         self.release_rms = math.nan
@@ -300,24 +301,21 @@ class Runner:
             self.release_rms = float(np.sqrt(np.mean(np.sum((self.sim.x - self.pristine) ** 2, 1))))
         if phase == "compress":
             self._packing(gamma)
-            ser = self.writer.h5.f["series"]
-            a = first - 1 if first else 0
-            self.loading_curves.append((ser["gamma"][a:], ser["sigma_plate"][a:], g0,
-                                        (a, self.writer.records - 1), self.mode == "quasistatic"))
+            self.loading_curves.append((g0, first - 1 if first else 0, self.writer.records - 1,
+                                        self.mode == "quasistatic"))
             key = round(gamma, 6)
             new = self.profile()
             if key in self.erase_ref and self.sites and g0 == 0.0:
-                old = self.erase_ref[key]
+                old, since = self.erase_ref[key]
                 dents = [np.nanmean((old - new)[np.abs(self.bins - xc) <= hw]) for xc, hw in self.sites]
                 both = np.isfinite(old) & np.isfinite(new)
                 self.writer.erase({"gamma": gamma, "I_d_old_sites": float(np.nanmean(dents)),
                                    "rms": float(np.sqrt(np.mean((new - old)[both] ** 2))),
                                    "sites": len(self.sites), "node_rms": self.release_rms,
                                    "record": self.writer.records,
-                                   "since": self.erase_since[key]})
+                                   "since": since})
                 self.sites = []
-            if key not in self.erase_ref:
-                self.erase_ref[key], self.erase_since[key] = new, self.writer.records
+            self.erase_ref.setdefault(key, (new, self.writer.records))
 
     def _packing(self, gamma):
         """Rod area fraction per height band (bands of H0/8) and the top surface after a
@@ -495,15 +493,17 @@ class Runner:
         """Compression observables of the deepest loading curve that starts from gamma = 0, a
         quasi-static one where two are as deep (a rate curve carries the drag of the moving
         sample); its first and last record go into ``self.compression_records``."""
+        ser = self.writer.h5.f["series"]
         best, key = None, None
-        for g, sig, g0, recs, qs in self.loading_curves:
-            k = (round(float(np.max(g)), 9), qs)
+        for g0, a, b, qs in self.loading_curves:
+            k = (round(float(np.max(ser["gamma"][a:b + 1])), 9), qs)
             if g0 == 0.0 and (key is None or k > key):
-                best, key = (np.asarray(g), np.asarray(sig), recs), k
+                best, key = (a, b), k
         if best is None:
             return {}
-        self.compression_records = list(best[2])
-        return compression_observables(*best[:2])
+        self.compression_records = list(best)
+        a, b = best
+        return compression_observables(ser["gamma"][a:b + 1], ser["sigma_plate"][a:b + 1])
 
 
 def make_runner(cfg: C.RunConfig, out, progress=None):
