@@ -63,3 +63,37 @@ def test_localisation_needs_a_significant_difference():
 
     assert _localisation(run(3e-5)).status == "holds"
     assert _localisation(run(3e-2)).status == "fails"
+
+
+def test_return_point_memory_against_the_pristine_envelope():
+    """Claim 9 on analytic P2 curves: exact return-point memory holds; a reload that hardens
+    (meets I_c^(n-1) 30 % above the envelope) or one that climbs above the envelope before
+    I_c^(n-1) fails. The envelope is the pristine curve continued by the virgin parts, so a
+    third cycle is compared with cycle 2's virgin part, not with cycle 2's reload."""
+    import numpy as np
+    from spongemem.analysis.claims import return_point_memory
+
+    I = np.linspace(0.0, 3e-3, 121)
+    virgin = 5.0 * I ** 1.5
+
+    def cycles(reload):
+        out, prev = [], 0.0
+        for Ic in (1e-3, 2e-3, 3e-3):
+            m = I <= Ic + 1e-15
+            f = virgin[m].copy()
+            if prev:
+                r = I[m] <= prev + 1e-15
+                f[r] = reload(I[m][r], prev)
+            out.append((Ic, I[m], f))
+            prev = Ic
+        return out
+
+    def rpm(d, Ip):
+        return 5.0 * Ip ** 1.5 * np.clip((d - 0.3 * Ip) / (0.7 * Ip), 0, None) ** 2
+
+    err, below, n = return_point_memory(cycles(rpm))
+    assert (err, below, n) == (pytest.approx(0.0, abs=1e-9), True, 2)
+    err, below, _ = return_point_memory(cycles(lambda d, Ip: 1.3 * rpm(d, Ip)))
+    assert err == pytest.approx(0.3, rel=1e-6) and not below
+    err, below, _ = return_point_memory(cycles(lambda d, Ip: 5.0 * Ip ** 1.5 * (d > 0.1 * Ip)))
+    assert err == pytest.approx(0.0, abs=1e-9) and not below

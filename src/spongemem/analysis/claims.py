@@ -258,30 +258,74 @@ def _compression(r: _Run) -> Claim:
                  "plateau slope <= 1/5 of the initial one, then stiffening", _status(ok))
 
 
-def _return_point(r: _Run) -> Claim:
-    """Each P2 cycle loads below the previous loading curve up to the previous I_c and meets
-    it there within 10 %."""
-    p2 = np.nonzero(r.protocol("P2") & r.state("plastic"))[0]
+def return_point_memory(curves, tol: float = 0.1):
+    """Return-point memory of one P2 sequence (paper section 2).
+
+    ``curves`` are the loading branches (I_c (m), depth (m), F_ind (N)) of cycles n = 1, 2, ...
+    with growing I_c. The pristine envelope Lambda_k is the loading curve the sample would have
+    followed with no stored deformation: cycle 1's branch, continued by the virgin part
+    (I > I_c^(m-1)) of each later cycle m. Cycle n should stay below Lambda_k for I < I_c^(n-1)
+    (within ``tol`` of it, plus 2 % of its value at I_c^(n-1), for the branch's fluctuations)
+    and meet it at I_c^(n-1): the join error is |F_n - Lambda_k| / Lambda_k there.
+
+    Returns (worst join error, whether every cycle stayed below, number of cycles checked).
+
+    Examples
+    --------
+    >>> I = np.linspace(0, 2e-3, 81)
+    >>> virgin = lambda d: 5.0 * d ** 1.5                       # N, d in m
+    >>> reload = lambda d, Ip: np.where(d < Ip, virgin(Ip) * np.clip((d - Ip / 4) / (0.75 * Ip),
+    ...                                 0, None) ** 2, virgin(d))
+    >>> cyc = [(Ic, I[I <= Ic], reload(I[I <= Ic], Ip)) for Ic, Ip in ((1e-3, 0), (2e-3, 1e-3))]
+    >>> err, below, n = return_point_memory(cyc)
+    >>> bool(err < 1e-12), below, n
+    (True, True, 1)
+    """
     errs, below = [], True
-    for a, b in zip(p2[:-1], p2[1:]):
-        if not (np.isclose(r.col("gamma")[a], r.col("gamma")[b], atol=1e-3)
-                and r.col("I_c")[b] > r.col("I_c")[a] and r.col("mu")[a] == r.col("mu")[b]):
-            continue
-        (d0, f0), (d1, f1) = (_sorted(*r.branch(c, "load")) for c in (a, b))
-        Ip = float(r.col("I_c")[a])
-        if d1.size < 2 or d0.size < 2:
-            continue
-        F_prev = float(np.interp(Ip, d0, f0))
-        F_here = float(np.interp(Ip, d1, f1))
-        errs.append(abs(F_here - F_prev) / F_prev if F_prev > 0 else math.nan)
-        inside = d1 < Ip
-        below &= bool(np.all(f1[inside] <= 1.1 * np.interp(d1[inside], d0, f0) + 0.02 * F_prev))
+    env_d, env_f = np.zeros(0), np.zeros(0)
+    reached = 0.0
+    for Ic, d, f in curves:
+        d, f = _sorted(np.asarray(d, float), np.asarray(f, float))
+        if d.size < 2:
+            return math.nan, False, 0
+        if env_d.size >= 2 and reached > 0.0:
+            Fk = float(np.interp(reached, env_d, env_f))
+            Fn = float(np.interp(reached, d, f))
+            errs.append(abs(Fn - Fk) / Fk if Fk > 0 else math.nan)
+            inside = d < reached
+            below &= bool(np.all(f[inside] <= (1.0 + tol) * np.interp(d[inside], env_d, env_f)
+                                 + 0.02 * Fk))
+        virgin = d > reached
+        env_d, env_f = np.concatenate([env_d, d[virgin]]), np.concatenate([env_f, f[virgin]])
+        reached = max(reached, float(Ic))
     if not errs:
+        return math.nan, below, 0
+    return float(np.nanmax(errs)), below, len(errs)
+
+
+def _return_point(r: _Run) -> Claim:
+    """P2 loading curves stay below the pristine envelope up to the previous I_c and meet it
+    there within 10 %, in every sequence of plastic P2 cycles (same gamma and mu, growing I_c,
+    no other cycle between)."""
+    p2 = np.nonzero(r.protocol("P2") & r.state("plastic"))[0]
+    seqs, worst, below, n = [], -math.inf, True, 0
+    for c in p2:
+        s = seqs[-1] if seqs else None
+        if s and c == s[-1] + 1 and np.isclose(r.col("gamma")[c], r.col("gamma")[s[-1]],
+                                                atol=1e-3) \
+                and r.col("mu")[c] == r.col("mu")[s[-1]] and r.col("I_c")[c] > r.col("I_c")[s[-1]]:
+            s.append(c)
+        else:
+            seqs.append([c])
+    for s in seqs:
+        e, b, k = return_point_memory([(r.col("I_c")[c], *r.branch(c, "load")) for c in s])
+        if k:
+            worst, below, n = max(worst, e), below and b, n + k
+    if not n:
         return Claim(9, "return-point memory in P2", "-", "", "n/a")
-    worst = float(np.nanmax(errs))
     return Claim(9, "return-point memory in P2",
-                 f"joins the previous loading curve at I_c^(n-1) within {100 * worst:.0f} %; "
-                 f"{'stays' if below else 'does not stay'} below it before",
+                 f"joins the pristine envelope at I_c^(n-1) within {100 * worst:.0f} % "
+                 f"(worst of {n} cycles); {'stays' if below else 'does not stay'} below it before",
                  "below the envelope until I_c^(n-1), then joins it within 10 %",
                  _status(below and worst <= 0.1))
 
