@@ -120,6 +120,17 @@ change showed:
   and 0.007, 0.037 with rod-rod mu = 0. At the rate: 0.08, 0.18, 0.26, and -0.09, -0.05.
   Either way the first cycle sits near the 0.1 threshold, and single runs of this buckled
   packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
+- **Return-point memory (claim 9) shows only with a slow punch, and not reliably.** The
+  reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within 7 % (quasi-static
+  throughout) and 9 % (compressed at I_n = 0.05, indented quasi-statically), and stays below
+  it before: claim 9 holds. With the punch at a constant rate after the same rate
+  compression the join error is 25 % at I_n = 0.05, 10 % at 0.02 (where the reload also
+  rises above a dip of the pristine curve) and 24 % at 0.01 (single runs, compression to 0.6,
+  P2 to 2, 2.5, 3 l). The error does not fall steadily with the rate: the envelope is steep
+  there (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload
+  by l/5 in depth is already 20 % in force. The demo keeps the punch at I_n = 0.05, where
+  claims 2, 4 and 6 hold and claim 9 fails; a quasi-static plastic P2 costs 50 s more and
+  loses claims 2 and 3 (study table).
 
 ### Over network seeds
 
@@ -139,7 +150,8 @@ Claims 1, 5 and 8 hold on all three seeds, and claim 2 on two of them. Claim 3 h
 1 only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
 the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
 held by its elastic multistability as well as by friction. The dissipation exponent scatters
-with the rate-mode loops. Claim 9 fails on all three.
+with the rate-mode loops. Claim 9 failed on all three (at the rate, see above; checked then
+against the previous cycle's reload instead of the pristine envelope).
 
 ### Localisation (claim 7)
 
