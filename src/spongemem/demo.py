@@ -150,8 +150,8 @@ Claims 1, 5 and 8 hold on all three seeds, and claim 2 on two of them. Claim 3 h
 1 only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
 the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
 held by its elastic multistability as well as by friction. The dissipation exponent scatters
-with the rate-mode loops. Claim 9 failed on all three (at the rate, see above; checked then
-against the previous cycle's reload instead of the pristine envelope).
+with the rate-mode loops. Claim 9 (at the rate, see above) fails on seeds 1 and 2 (join errors
+20 % and 36 %) and holds on seed 3 (4 %).
 
 ### Localisation (claim 7)
 
