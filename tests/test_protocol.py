@@ -119,10 +119,17 @@ def test_solver_step_switches_to_quasistatic_increments(tmp_path):
     rate.run()
     qs = Runner(_cfg([{"type": "solver", "mode": "quasistatic"},
                       {"type": "compress", "gamma": gamma}]), tmp_path / "qs")
+    ev0 = qs.sim.force_evaluations
     qs.run()
     increments = math.ceil(0.5 * gamma * qs.net.width / (0.5 * qs.r))
     assert rate.relaxations == 2                     # the pristine network, then the settle
     assert qs.relaxations == 1 + increments
+    # the per-step costs in results.h5 account for every relaxation after the first (the
+    # pristine network's, before any step) and every force evaluation of the run
+    costs = load_run(tmp_path / "qs")["attrs"]["step_costs"]
+    assert [c[:2] for c in costs] == [[0, "solver"], [1, "compress"]]
+    assert costs[1][4] == increments and costs[0][4] == 0
+    assert sum(c[3] for c in costs) == qs.sim.force_evaluations - ev0
     assert qs.mode == "quasistatic" and rate.mode == "rate"
 
 

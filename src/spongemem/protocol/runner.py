@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
+import time
 
 import numpy as np
 
@@ -140,6 +141,8 @@ class Runner:
                                 self.bins)
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
+        # per config step: wall time (s), force evaluations, relaxations, capped relaxations
+        self.costs: dict[int, list] = {}
         self._new_sim()
         # (gamma at the start, first record, last record, quasi-static) of each compression
         self.loading_curves: list[tuple[float, int, int, bool]] = []
@@ -452,42 +455,61 @@ class Runner:
         try:
             self._record(-1, -1, "idle")
             for q, op in enumerate(self.ops):
-                if op.kind == "compress":
-                    self._compress(op, op.value, "compress")
-                elif op.kind == "release":
-                    self._compress(op, 0.0, "release")
-                elif op.kind == "indent":
-                    if open_cycle is not None:
-                        raise InputError(f"steps[{op.step}]", "indent while a cycle is open; "
-                                         "withdraw first")
-                    open_cycle = self._indent(op, cycle)
-                elif op.kind == "withdraw":
-                    if open_cycle is None:
-                        raise InputError(f"steps[{op.step}]", "withdraw without an indent")
-                    self._withdraw(op, open_cycle)
-                    open_cycle = None
-                    cycle += 1
-                elif op.kind == "hold":
-                    self._hold(op)
-                elif op.kind == "friction":
-                    self.mu = op.value
-                    self.sim.set_friction(op.value, bodies=op.flag)
-                    self.zero, self.reference = {}, None
-                    self._relax(self.cfg.solver.rtol)
-                elif op.kind == "solver":
-                    self.mode = op.mode
-                    self.inertial = op.value or self.inertial
-                elif op.kind == "reset":
-                    self._new_sim()
-                    self._record(op.step, -1, "idle")
+                cost = (time.perf_counter(), self.sim, self.sim.force_evaluations,
+                        self.relaxations, self.unconverged)
+                try:
+                    open_cycle, cycle = self._execute(op, open_cycle, cycle)
+                finally:
+                    self._count(op, *cost)
                 self.progress((q + 1) / len(self.ops), f"{op.kind} {op.protocol if op.kind in ('indent', 'withdraw') else ''}".strip())
         finally:
             self.writer.set_compression(self._compression())
             self.writer.close({"relaxations": self.relaxations,
                                "unconverged_relaxations": self.unconverged,
                                "worst_residual_over_force_scale": self.worst_residual,
-                               "compression_records": self.compression_records})
+                               "compression_records": self.compression_records,
+                               "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
         return self.writer.summary()
+
+    def _count(self, op, t0, sim0, ev0, rx0, un0):
+        evals = self.sim.force_evaluations - (ev0 if self.sim is sim0 else 0)
+        c = self.costs.setdefault(op.step, [self.cfg.steps[op.step].type, 0.0, 0, 0, 0])
+        c[1] += time.perf_counter() - t0
+        c[2] += evals
+        c[3] += self.relaxations - rx0
+        c[4] += self.unconverged - un0
+
+    def _execute(self, op, open_cycle, cycle):
+        """One elementary operation; returns the open cycle and the next cycle index."""
+        if op.kind == "compress":
+            self._compress(op, op.value, "compress")
+        elif op.kind == "release":
+            self._compress(op, 0.0, "release")
+        elif op.kind == "indent":
+            if open_cycle is not None:
+                raise InputError(f"steps[{op.step}]", "indent while a cycle is open; "
+                                 "withdraw first")
+            open_cycle = self._indent(op, cycle)
+        elif op.kind == "withdraw":
+            if open_cycle is None:
+                raise InputError(f"steps[{op.step}]", "withdraw without an indent")
+            self._withdraw(op, open_cycle)
+            open_cycle = None
+            cycle += 1
+        elif op.kind == "hold":
+            self._hold(op)
+        elif op.kind == "friction":
+            self.mu = op.value
+            self.sim.set_friction(op.value, bodies=op.flag)
+            self.zero, self.reference = {}, None
+            self._relax(self.cfg.solver.rtol)
+        elif op.kind == "solver":
+            self.mode = op.mode
+            self.inertial = op.value or self.inertial
+        elif op.kind == "reset":
+            self._new_sim()
+            self._record(op.step, -1, "idle")
+        return open_cycle, cycle
 
     def _compression(self):
         """Compression observables of the deepest loading curve that starts from gamma = 0, a

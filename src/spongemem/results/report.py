@@ -79,6 +79,12 @@ def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
                   f"- {at['relaxations']} FIRE relaxations, {at['unconverged_relaxations']} stopped "
                   f"at the iteration cap (worst residual {at['worst_residual_over_force_scale']:.3g} "
                   "x EI/l^2)"]
+    if at.get("step_costs"):
+        lines += ["", "Where the time went (wall time of this run, force evaluations):", "",
+                  "| step | type | wall (s) | force evaluations | relaxations (capped) |",
+                  "|---|---|---|---|---|"]
+        lines += [f"| {k} | {t} | {w:.1f} | {ev} | {rx} ({un}) |"
+                  for k, t, w, ev, rx, un in at["step_costs"]]
     lines += ["", "## Figures", ""]
     for p in figures:
         lines.append(f"![{p.stem}](plots/{p.name})")
