@@ -120,17 +120,19 @@ change showed:
   and 0.007, 0.037 with rod-rod mu = 0. At the rate: 0.08, 0.18, 0.26, and -0.09, -0.05.
   Either way the first cycle sits near the 0.1 threshold, and single runs of this buckled
   packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
-- **Return-point memory (claim 9) shows only with a slow punch, and not reliably.** The
-  reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within 7 % (quasi-static
-  throughout) and 9 % (compressed at I_n = 0.05, indented quasi-statically), and stays below
-  it before: claim 9 holds. With the punch at a constant rate after the same rate
-  compression the join error is 25 % at I_n = 0.05, 10 % at 0.02 (where the reload also
-  rises above a dip of the pristine curve) and 24 % at 0.01 (single runs, compression to 0.6,
-  P2 to 2, 2.5, 3 l). The error does not fall steadily with the rate: the envelope is steep
-  there (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload
-  by l/5 in depth is already 20 % in force. The demo keeps the punch at I_n = 0.05, where
-  claims 2, 4 and 6 hold and claim 9 fails; a quasi-static plastic P2 costs 50 s more and
-  loses claims 2 and 3 (study table).
+- **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
+  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
+  5-7 % and stays below it before on all three seeds quasi-statically, and on none at
+  I_n = 0.05 (join errors 25, 34, 2 %; the reloads rise above dips of the envelope). Indented
+  quasi-statically after a rate compression: 9 % (motion study); at I_n = 0.02 and 0.01 after
+  the same rate compression 10 % and 24 % (single runs). The error does not fall steadily with
+  the rate: the envelope is steep there (20-30 mN/mm) and fluctuates by about 30 % from rod to
+  rod, so a shift of the reload by l/5 in depth is 20 % in force; presumably a punch moving
+  at a constant rate leaves the packing shifted by that much (not examined further). The demo keeps the punch at I_n = 0.05, where claims 2, 4 and 6
+  hold and claim 9 fails; a quasi-static plastic P2 costs about 50 s more and loses claims 2
+  and 3. Quasi-statically the surface after the deeper cycles can also end above the reference
+  (I_d/I_c = -0.18 and -0.49 on seeds 2 and 3), as if the punch unlocked a packing that
+  then expands upward; not examined further.
 
 ### Over network seeds
 

@@ -1,7 +1,8 @@
-"""Parameter studies behind the demo report (issue 3): frictional grip and dent localisation.
+"""Parameter studies behind the demo report (issue 3): frictional grip, dent localisation, how
+the bodies move, and return-point memory.
 
-Each is a script, ``python -m spongemem.studies.grip`` / ``python -m spongemem.studies.localisation``,
-that prints the machine and sizes and writes a Markdown table; the tables shipped in
+Each is a script, ``python -m spongemem.studies.NAME`` (grip, localisation, motion,
+return_point), that prints the machine and sizes and writes a Markdown table; the tables shipped in
 ``results/`` were made by exactly those commands and go into the demo's report.
 """
 from __future__ import annotations
@@ -12,7 +13,7 @@ from importlib import resources
 def shipped_tables() -> str:
     """The shipped study tables (Markdown), headings demoted to fit into a report."""
     parts = []
-    for name in ("grip.md", "localisation.md", "motion.md"):
+    for name in ("grip.md", "localisation.md", "motion.md", "return_point.md"):
         p = resources.files(__package__) / "results" / name
         if p.is_file():
             parts.append(p.read_text().replace("# ", "### ", 1))
@@ -20,7 +21,7 @@ def shipped_tables() -> str:
 
 
 def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer=None) -> None:
-    """The command line both studies share: ``--out DIR`` (default the shipped ``results/``),
+    """The command line the studies share: ``--out DIR`` (default the shipped ``results/``),
     a header with the machine and ``sizes``, one timed Markdown row per item of ``rows`` (an
     iterable of cell-string lists, computed as it is consumed) and ``NAME.md`` written at the
     end, with the line ``footer(rows)`` appended when given."""
