@@ -8,7 +8,7 @@ hold on this network and is marked strict xfail, so the suite records it and tur
 it starts to hold (remove the marker then): with rod-rod mu = 0 the dent is 0.274, 0.24 of
 I_c. The punch (3 l) covers most of the compressed sample (about 4 l between the plates),
 whose plates keep mu = 0.5. On the demo's 10 x 5 network with a 4 l punch claim 3 holds
-(mu = 0: -0.09, -0.05; mu = 0.5: 0.14-0.17).
+(mu = 0: -0.10, -0.06; mu = 0.5: 0.13-0.28).
 """
 import pytest
 

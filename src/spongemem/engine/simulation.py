@@ -71,7 +71,9 @@ class Simulation:
     True
     """
 
-    NODES_PER_CHUNK = 2000   # smallest share of a thread, nodes
+    # smallest share of a thread, nodes: the demo's contact-dense 537-node network steps 1.4x
+    # faster in two chunks (51 against 71 us), an unloaded 1.6 k / 4 k honeycomb 1.2x / 1.4x
+    NODES_PER_CHUNK = 200
 
     def __init__(self, network: Network, *, contact: Contact | None = None,
                  floor: Floor | None | bool = True, plates=True, indenters=(),
