@@ -97,42 +97,46 @@ change showed:
   observables and claim 8 come from a quasi-static compression when the run has one as deep
   as its deepest rate one (here the erase check's).
 - **Rate-mode re-compression is chaotic.** After a release the network is back within
-  5e-4 to 2e-3 l of the pristine one. Re-compressed at I_n = 0.05 its surface still ends
-  0.14-0.31 l (RMS) from the first compression's, and the fluctuations of the fresh loading
-  curve do not correlate with the first (-0.17 to 0.09). Quasi-statically the numbers are
-  0.015 l and 0.95 (demo, one cycle before the release), or 0.103 l and 0.99 (study, three
-  P2 cycles). Lower rates converge slowly. These single-seed figures were measured before the
-  concave-joint contact fix, as the surface RMS between two compressions to 0.6: I_n = 0.1:
-  0.09 l; 0.05: 0.20 l; 0.02: 0.06 l; 0.01: 0.03 l; quasi-static: 0.013 l.
-- **In 2D the grip comes from the rate compression.** On a sample compressed at
-  I_n = 0.05 the flat punch's return force reaches -0.17 to -0.29 mN. After a quasi-static
-  compression it is exactly 0, whether the punch then moves at I_n = 0.05, at 0.02 or
-  quasi-statically. Those three give F_max 3.2, 2.7 and 3.7 mN, loop areas 494, 355 and
-  535 nJ, and I_d/I_c 0.17, 0.22 and 0.09, against 8.7 mN and 2.4 uJ on the demo's
-  rate-compressed sample (cycle 2). So the grip, and most of the stiffness of the plastic
-  loops, belong to the packing that a rate compression leaves, not to the punch's speed.
-  Presumably the drag of the moving sample compacts it from the plates inward; this was not
-  tested. Claim 4 holds
-  in the demo only because its plastic sample is compressed at a rate. A quasi-static 2D
-  sample shows no grip, which leaves it to the 3D networks, as the issue foresaw. Round
-  indenters show none at either rate (grip study).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.09, 0.12, 0.14 (P2 to 2, 2.5 and 3 l),
-  and 0.007, 0.037 with rod-rod mu = 0. At the rate: 0.08, 0.18, 0.26, and -0.09, -0.05.
-  Either way the first cycle sits near the 0.1 threshold, and single runs of this buckled
+  4e-4 to 3e-3 l of the pristine one. Re-compressed at I_n = 0.05 its surface ends 0.08-0.15 l
+  (RMS) from the first compression's, and the fluctuations of the fresh loading curve
+  correlate with the first by 0.89 and -0.27 (motion study, rate-compressed rows).
+  Quasi-statically the numbers are 0.008 l and 0.99 (demo, one cycle before the release), or
+  0.060 l and 0.99 (study, three P2 cycles). Lower rates converge slowly. These single-seed
+  figures were measured before the concave-joint contact fix, as the surface RMS between two
+  compressions to 0.6: I_n = 0.1: 0.09 l; 0.05: 0.20 l; 0.02: 0.06 l; 0.01: 0.03 l;
+  quasi-static: 0.013 l.
+- **In 2D the grip needs a rate compression, and not every one gives it.** The flat punch's
+  return force went negative only on samples compressed at I_n = 0.05: -0.62, -0.11 and 0 mN
+  in the demo over seeds 1-3 and -0.24 mN in the motion study. Indented quasi-statically,
+  the motion study's rate-compressed sample gave 0 here and -2.4 mN in the same study before
+  the chunking change below (one realization each). After a quasi-static compression the
+  return force was exactly 0 in every run: in the motion study, and before the change with
+  the punch at I_n = 0.05, 0.02 or quasi-static (F_max 3.2, 2.7 and 3.7 mN, loop areas 494,
+  355 and 535 nJ, against 8.1 mN and 2.6 uJ in the demo's first plastic cycle now). So the
+  grip, and most of the stiffness of the plastic loops, belong to the packing that a rate
+  compression leaves. Presumably the drag of the moving sample compacts it from the plates
+  inward; this was not tested. A quasi-static 2D sample shows no grip, which leaves it to
+  the 3D networks, as the issue foresaw. Round indenters show none at either rate (grip
+  study).
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.096, 0.11, 0.15 (P2 to 2, 2.5 and 3 l),
+  and 0.008, 0.046 with rod-rod mu = 0. At the rate: 0.15, 0.13, 0.27, and -0.10, -0.06. The
+  quasi-static first cycle sits just below the 0.1 threshold, and single runs of this buckled
   packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
-  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  5-7 % and stays below it before on all three seeds quasi-statically, and on none at
-  I_n = 0.05 (join errors 25, 34, 2 %; the reloads rise above dips of the envelope). Indented
-  quasi-statically after a rate compression: 9 % (motion study); at I_n = 0.02 and 0.01 after
-  the same rate compression 10 % and 24 % (single runs). The error does not fall steadily with
-  the rate: the envelope is steep there (20-30 mN/mm) and fluctuates by about 30 % from rod to
-  rod, so a shift of the reload by l/5 in depth is 20 % in force; presumably a punch moving
-  at a constant rate leaves the packing shifted by that much (not examined further). The demo keeps the punch at I_n = 0.05, where claims 2, 4 and 6
-  hold and claim 9 fails; a quasi-static plastic P2 costs about 50 s more and loses claims 2
-  and 3. Quasi-statically the surface after the deeper cycles can also end above the reference
-  (I_d/I_c = -0.18 and -0.49 on seeds 2 and 3), as if the punch unlocked a packing that
-  then expands upward; not examined further.
+  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within 1-7 %
+  and stays below it before on all three seeds quasi-statically, and on one of three at
+  I_n = 0.05 (join errors 9, 22, 10 %; the other two reloads rise above dips of the envelope).
+  Before the chunking change the same study gave 7, 7, 5 % (all hold) and 25, 34, 2 % (none
+  hold): six of six quasi-static realizations hold, one of six at the rate. Indented
+  quasi-statically after a rate compression: 4 % but above the envelope before (motion
+  study; 9 % and below before the change). The envelope is steep there (20-30 mN/mm) and
+  fluctuates by about 30 % from rod to rod, so a shift of the reload by l/5 in depth is 20 %
+  in force; presumably a punch moving at a constant rate leaves the packing shifted by that
+  much (not examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold
+  there; a quasi-static plastic P2 costs about 50 s more and loses claims 2-4 on seed 1), so
+  its claim 9 row is a rate result. Quasi-statically the surface after the deepest cycle can
+  also end above the reference (I_d/I_c = -0.49 on seed 3), as if the punch unlocked a
+  packing that then expands upward; not examined further.
 
 ### Over network seeds
 
@@ -141,19 +145,26 @@ The demo config with `network.seed` = 1 (this report), 2 and 3, one run each:
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
 | 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.15, 0.14, 0.17 | 0.26, 0.36, 0.33 | 0.09, 0.14, 0.16 |
-| 3 mu = 0 I_d/I_c | -0.09, -0.05 | 0.26, 0.15 | 0.19, 0.13 |
-| 4 min F_ind (mN) | -0.17 | -0.12 | 0 |
-| 5 surface RMS, dent left, correlation | 0.015 l, 4 %, 0.95 | 0.045 l, -5 %, 0.97 | 0.008 l, -4 %, 0.99 |
-| 6 alpha | 2.20 | 1.09 | 0.43 |
-| 8 plateau slope ratio | 7.7 | 67 | 10.9 |
+| 2 plastic I_d/I_c | 0.13, 0.19, 0.28 | 0.26, 0.39, 0.34 | 0.22, 0.19, 0.14 |
+| 3 mu = 0 I_d/I_c | -0.10, -0.06 | 0.26, 0.16 | 0.17, 0.13 |
+| 4 min F_ind (mN) | -0.62 | -0.11 | 0 |
+| 5 surface RMS, dent left, correlation | 0.008 l, -2 %, 0.99 | 0.044 l, -4 %, 0.98 | 0.011 l, 7 %, 0.99 |
+| 6 alpha | 1.46 | 0.67 | 0.13 |
+| 8 plateau slope ratio | 7.7 | 73 | 10.9 |
+| 9 join error | 16 % | 18 % | 29 % |
 
-Claims 1, 5 and 8 hold on all three seeds, and claim 2 on two of them. Claim 3 holds on seed
-1 only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
+Claims 1, 2, 5 and 8 hold on all three seeds, claim 4 on two. Claim 3 holds on seed 1
+only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
 the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
-held by its elastic multistability as well as by friction. The dissipation exponent scatters
-with the rate-mode loops. Claim 9 (at the rate, see above) fails on seeds 1 and 2 (join errors
-20 % and 36 %) and holds on seed 3 (4 %).
+held by its elastic multistability as well as by friction. The dissipation exponent, fitted
+over I_c = 2-3 l only, scatters with the rate-mode loops (before the chunking change seed 1
+gave 2.20, inside the band). Claim 9 fails on all three at the rate (see above).
+
+**Chunking.** Since session 6 networks of 400 nodes or more step in two work chunks on two
+threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo 1.4x faster. Summing the
+forces in two chunks changes the rounding, so every number above is a different realization
+of the same physics than the one before the change; the grip and localisation study tables
+were measured before it.
 
 ### Localisation (claim 7)
 
