@@ -97,3 +97,18 @@ def test_return_point_memory_against_the_pristine_envelope():
     assert err == pytest.approx(0.3, rel=1e-6) and not below
     err, below, _ = return_point_memory(cycles(lambda d, Ip: 5.0 * Ip ** 1.5 * (d > 0.1 * Ip)))
     assert err == pytest.approx(0.0, abs=1e-9) and not below
+
+
+def test_power_law_exponent_error_is_the_slope_scatter():
+    """The standard error of alpha (claim 6) is the scatter of the fitted exponent over noisy
+    realizations: E[se^2] = var(alpha) for Gaussian log-noise (8 points, 4000 draws); dividing
+    by n instead of n - 2 would be 13 % low."""
+    import numpy as np
+    from spongemem.analysis.claims import power_law_exponent
+
+    rng = np.random.default_rng(7)
+    x = np.linspace(1e-3, 3e-3, 8)
+    fits = np.array([power_law_exponent(x, 2e-3 * x ** 2 * np.exp(0.1 * rng.standard_normal(8)))
+                     for _ in range(4000)])
+    assert np.mean(fits[:, 0]) == pytest.approx(2.0, abs=0.02)
+    assert np.sqrt(np.mean(fits[:, 1] ** 2)) == pytest.approx(np.std(fits[:, 0]), rel=0.05)

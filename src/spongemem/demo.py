@@ -157,8 +157,8 @@ Claims 1, 2, 5 and 8 hold on all three seeds, claim 4 on two. Claim 3 holds on s
 only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
 the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
 held by its elastic multistability as well as by friction. The dissipation exponent, fitted
-over I_c = 2-3 l only, scatters with the rate-mode loops (before the chunking change seed 1
-gave 2.20, inside the band). Claim 9 fails on all three at the rate (see above).
+over I_c = 2-3 l only (seed 1: 1.46 +- 0.23, the fit's standard error), scatters with the
+rate-mode loops (before the chunking change seed 1 gave 2.20, inside the band). Claim 9 fails on all three at the rate (see above).
 
 **Chunking.** Since session 6 networks of 400 nodes or more step in two work chunks on two
 threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo 1.4x faster. Summing the

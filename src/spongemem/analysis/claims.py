@@ -180,9 +180,32 @@ def _dissipation(r: _Run) -> Claim:
     ok_pts = (Ic > 0) & (dE > 0)
     if np.unique(np.round(Ic[ok_pts], 9)).size < 2:
         return Claim(6, "dissipation ~ I_c^alpha", "-", "1.6 <= alpha <= 2.4", "n/a")
-    alpha = float(np.polyfit(np.log(Ic[ok_pts]), np.log(dE[ok_pts]), 1)[0])
-    return Claim(6, "dissipation ~ I_c^alpha", f"alpha = {alpha:.2f} ({ok_pts.sum()} cycles)",
-                 "1.6 <= alpha <= 2.4 in the plastic state", _status(1.6 <= alpha <= 2.4))
+    alpha, err = power_law_exponent(Ic[ok_pts], dE[ok_pts])
+    span = float(Ic[ok_pts].max() / Ic[ok_pts].min())
+    return Claim(6, "dissipation ~ I_c^alpha",
+                 f"alpha = {alpha:.2f} +- {_f(err, '{:.2f}')} ({ok_pts.sum()} cycles, I_c over a "
+                 f"factor {span:.2g})", "1.6 <= alpha <= 2.4 in the plastic state",
+                 _status(1.6 <= alpha <= 2.4))
+
+
+def power_law_exponent(x, y):
+    """Least-squares slope of log y against log x and its standard error (NaN with fewer
+    than three points): the exponent of y ~ x^alpha.
+
+    Examples
+    --------
+    >>> a, e = power_law_exponent([1.0, 2.0, 4.0], [3.0, 12.0, 48.0])
+    >>> round(a, 12), round(e, 12)
+    (2.0, 0.0)
+    """
+    lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+    slope, icpt = np.polyfit(lx, ly, 1)
+    n = lx.size
+    if n < 3:
+        return float(slope), math.nan
+    res = ly - (slope * lx + icpt)
+    se = math.sqrt(float(res @ res) / (n - 2) / float(np.sum((lx - lx.mean()) ** 2)))
+    return float(slope), se
 
 
 def _localisation(r: _Run) -> Claim:
