@@ -116,8 +116,12 @@ change showed:
   grip, and most of the stiffness of the plastic loops, belong to the packing that a rate
   compression leaves. Presumably the drag of the moving sample compacts it from the plates
   inward; this was not tested. A quasi-static 2D sample shows no grip, which leaves it to
-  the 3D networks, as the issue foresaw. Round indenters show none at either rate (grip
-  study).
+  the 3D networks, as the issue foresaw. Round indenters on rate-compressed samples (grip
+  study, 10 x 4 network, gamma = 0.6) grip at R = 0.75 mm (-0.015 mN with indenter
+  mu = 0.5, -0.45 mN with mu = 2), not at R = 0.375 mm nor when withdrawn at I_n = 0.01;
+  before the chunking change the same grid showed no grip at all, so these too are single
+  realizations near the threshold. At gamma = 0.8 the rate compression still stops on the
+  pass-through guard.
 - **Dents and friction.** Quasi-statically I_d/I_c = 0.096, 0.11, 0.15 (P2 to 2, 2.5 and 3 l),
   and 0.008, 0.046 with rod-rod mu = 0. At the rate: 0.15, 0.13, 0.27, and -0.10, -0.06. The
   quasi-static first cycle sits just below the 0.1 threshold, and single runs of this buckled
@@ -163,8 +167,8 @@ rate-mode loops (before the chunking change seed 1 gave 2.20, inside the band). 
 **Chunking.** Since session 6 networks of 400 nodes or more step in two work chunks on two
 threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo 1.4x faster. Summing the
 forces in two chunks changes the rounding, so every number above is a different realization
-of the same physics than the one before the change; the grip and localisation study tables
-were measured before it.
+of the same physics than the one before the change. Every study table in this report was
+re-measured after it.
 
 ### Localisation (claim 7)
 
@@ -172,10 +176,12 @@ On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the de
 and motion, 3 seeds):
 - **Elastic state.** D = 0.25 +- 0.02 mm, with at least 19 D of free surface beside the punch.
 - **Plastic state (gamma = 0.6).** The punch pushes down the whole top. The paper-form D is
-  0.68, 0.03 and 0.65 mm, with errors of 25-120 %. The free-amplitude D is 4.5-9.3 mm, with
-  A = 0.24-0.36 I_c. The dents mostly spring back: I_d/I_c = 0.10, 0.002, 0.02.
+  0.69, 0.02 and 0.59 mm, with errors of 26-130 %. The free-amplitude D is 4.2 mm, 7.2 mm and
+  1.7 m (a flat profile), with A = 0.24-0.33 I_c. The dents scatter: I_d/I_c = 0.088,
+  -0.027, 0.23.
 
-Quasi-statically (same sample, seeds 1 and 2, throwaway script) the ordering is the same:
+Quasi-statically (same sample, seeds 1 and 2, throwaway script, before the chunking change)
+the ordering is the same:
 - **Elastic state.** The surface beside the punch barely follows it: A = 0.15-0.20 I_c, with a
   free-amplitude D of 0.67-0.69 mm, so the paper-form fit gives 0.035-0.039 mm.
 - **Plastic state.** The surface beside the punch follows it down: A = 0.62-0.72 I_c, with a

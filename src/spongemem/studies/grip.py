@@ -2,7 +2,8 @@
 grid of strain, indenter friction, indenter radius and withdrawal speed, in the plastic state.
 
 The paper's return branch goes negative (the sponge grips the rod indenter). A 2D capsule
-prototype found no grip anywhere in this grid. Run::
+prototype found no grip anywhere in this grid; this engine finds it at some points of it,
+close to the threshold (the shipped table). Run::
 
     python -m spongemem.studies.grip [--out DIR]
 
