@@ -90,7 +90,8 @@ def test_cli_version_and_bad_input():
     res = run.invoke(app, ["--version"])
     assert res.exit_code == 0 and sm.__version__ in res.output
     for args, field in ((["run", "missing.toml", "--out", "x"], "config"),
-                        (["plot", "/nonexistent-run"], "run_dir")):
+                        (["plot", "/nonexistent-run"], "run_dir"),
+                        (["demo", "--seed", "-1", "--out", "x"], "--seed")):
         res = run.invoke(app, args)
         assert res.exit_code == 2, res.output
         lines = [ln for ln in res.output.splitlines() if ln.strip()]

@@ -117,13 +117,17 @@ def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
 
 @app.command()
 def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run directory to write."),
-         quick: bool = typer.Option(False, help="A smaller, faster network (for a first look).")):
+         quick: bool = typer.Option(False, help="A smaller, faster network (for a first look)."),
+         seed: int = typer.Option(1, "--seed", help="Network seed, an integer >= 0 (the "
+                                  "report's seed table compares 1, 2 and 3).")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), and the plastic P2 again with mu = 0."""
     from spongemem.demo import GEOMETRY_NOTE, MOTION_NOTE, demo_config
     from spongemem.studies import shipped_tables
 
-    _execute(demo_config(quick=quick), out, "demo",
+    if seed < 0:
+        _fail(f"--seed: must be an integer >= 0, got {seed}", 2)
+    _execute(demo_config(quick=quick, seed=seed), out, "demo",
              appendix="## The demo's geometry, its motion and the parameter studies\n\n"
              + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())
 

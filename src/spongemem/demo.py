@@ -16,8 +16,8 @@ R = 8e-5      # rod radius, m (r/l = 0.16: struts thick enough to touch once buc
 ELASTIC, PLASTIC = 0.1, 0.6
 
 
-def demo_dict(quick: bool = False) -> dict:
-    """The demo config as a plain dict (SI units)."""
+def demo_dict(quick: bool = False, seed: int = 1) -> dict:
+    """The demo config as a plain dict (SI units); ``seed`` is the network seed."""
     nx, ny = (6, 4) if quick else (10, 5)
     p2 = {"type": "p2", "I_c": [2 * L, 2.5 * L, 3 * L]}
     p2_short = {"type": "p2", "I_c": [2 * L, 3 * L]}
@@ -26,7 +26,7 @@ def demo_dict(quick: bool = False) -> dict:
     return {
         "name": "demo-quick" if quick else "demo",
         "network": {"kind": "honeycomb", "nx": nx, "ny": ny, "l": L, "r": R, "segments": 4,
-                    "perturbation": 0.05, "seed": 1},
+                    "perturbation": 0.05, "seed": seed},
         "contact": {"mu": 0.5},
         "indenters": [{"name": "indenter", "shape": "flat", "width": 4 * L}],
         "solver": {"mode": "rate", "inertial_number": 0.05, "max_iter": 10_000,
@@ -47,9 +47,9 @@ def demo_dict(quick: bool = False) -> dict:
     }
 
 
-def demo_config(quick: bool = False) -> RunConfig:
+def demo_config(quick: bool = False, seed: int = 1) -> RunConfig:
     """The validated demo config."""
-    return parse_config(demo_dict(quick))
+    return parse_config(demo_dict(quick, seed))
 
 
 GEOMETRY_NOTE = """\
@@ -144,7 +144,8 @@ change showed:
 
 ### Over network seeds
 
-The demo config with `network.seed` = 1 (this report), 2 and 3, one run each:
+The demo config with network seed 1 (the default), 2 and 3, one run each
+(`spongemem demo --seed N`):
 
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
