@@ -7,7 +7,7 @@ import pytest
 
 from spongemem.errors import InputError
 from spongemem.protocol.config import example_config, parse_config
-from spongemem.protocol.runner import expand
+from spongemem.protocol.steps import expand
 
 BASE = {"steps": [{"type": "compress", "gamma": 0.6}]}
 

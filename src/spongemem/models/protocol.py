@@ -34,7 +34,7 @@ class ModelRunner:
     """Executes a config's operations on a reduced model (see the module docstring)."""
 
     def __init__(self, cfg, out, progress=None):
-        from spongemem.protocol.runner import expand
+        from spongemem.protocol.steps import expand
         self.cfg, self.m = cfg, cfg.model
         self.model = build_model(self.m)
         self.mu = getattr(self.model, "mu", math.nan)

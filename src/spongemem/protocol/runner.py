@@ -29,80 +29,10 @@ from spongemem.analysis.observables import (compression_observables, cycle_obser
 from spongemem.analysis.surface import first_contact_height, footprint_half_width, surface_profile
 from spongemem.engine import Contact, Floor, Indenter, Plate, Simulation
 from spongemem.errors import InputError
-from spongemem.material import Material
-from spongemem.network import honeycomb, voronoi
 from spongemem.protocol import config as C
+from spongemem.protocol.steps import build_network, expand  # noqa: F401 (re-exported)
 from spongemem.results.rundir import ENERGIES, PACKING_BANDS, PHASES, RunWriter
 from spongemem.results.snapshots import SnapshotWriter, segment_state, segment_tension
-
-
-def build_network(cfg: C.RunConfig):
-    """The network a config describes (SI)."""
-    n, m = cfg.network, cfg.material
-    mat = Material(E=m.E, nu=m.nu, rho=m.rho, tau=m.tau)
-    if n.kind == "honeycomb":
-        return honeycomb(n.nx, n.ny, l=n.l, r=n.r, segments=n.segments, orientation=n.orientation,
-                         perturbation=n.perturbation, seed=n.seed, material=mat)
-    w = n.width if n.width is not None else n.nx * math.sqrt(3) * n.l
-    h = n.height if n.height is not None else n.ny * 1.5 * n.l
-    return voronoi(w, h, l=n.l, r=n.r, segments=n.segments, disorder=n.disorder,
-                   radius_spread=n.radius_spread, perturbation=n.perturbation, seed=n.seed,
-                   material=mat)
-
-
-@dataclass
-class _Op:
-    kind: str                 # compress, release, indent, withdraw, hold, friction, solver, reset
-    step: int
-    value: float = 0.0
-    flag: bool = True
-    mode: str = "symmetric"
-    names: tuple = ()
-    protocol: str = "indent"
-
-
-def expand(cfg: C.RunConfig) -> list[_Op]:
-    """The config's steps as a flat list of elementary operations."""
-    all_names = tuple(i.name for i in cfg.indenters)
-    ops: list[_Op] = []
-
-    def names(s):
-        return all_names if s.indenter is None else (s.indenter,)
-
-    def walk(steps, top):
-        for k, s in enumerate(steps):
-            q = top if top is not None else k
-            if isinstance(s, C.Compress):
-                ops.append(_Op("compress", q, s.gamma, s.mode))
-            elif isinstance(s, C.Release):
-                ops.append(_Op("release", q))
-            elif isinstance(s, C.Indent):
-                ops.append(_Op("indent", q, s.depth, names=names(s)))
-            elif isinstance(s, C.Withdraw):
-                ops.append(_Op("withdraw", q, names=names(s)))
-            elif isinstance(s, C.Hold):
-                ops.append(_Op("hold", q, s.time))
-            elif isinstance(s, C.SetFriction):
-                ops.append(_Op("friction", q, s.mu, flag=s.bodies))
-            elif isinstance(s, C.SetSolver):
-                ops.append(_Op("solver", q, s.inertial_number or 0.0, mode=s.mode))
-            elif isinstance(s, C.Reset):
-                ops.append(_Op("reset", q))
-            elif isinstance(s, C.P2):
-                for d in s.depths():
-                    ops.append(_Op("indent", q, d, names=names(s), protocol="P2"))
-                    ops.append(_Op("withdraw", q, names=names(s), protocol="P2"))
-            elif isinstance(s, C.P1):
-                for d in s.depths():
-                    ops.append(_Op("release", q))
-                    ops.append(_Op("compress", q, s.gamma))
-                    ops.append(_Op("indent", q, d, names=names(s), protocol="P1"))
-                    ops.append(_Op("withdraw", q, names=names(s), protocol="P1"))
-            elif isinstance(s, C.Repeat):
-                for _ in range(s.times):
-                    walk(s.steps, q)
-    walk(cfg.steps, None)
-    return ops
 
 
 @dataclass

@@ -3,7 +3,7 @@ steps, one TOML file validated with pydantic (SI units: m, m/s, N, V, s).
 
 The ``[[steps]]`` are the same steps a simulation config takes (compress, release, indent,
 withdraw, hold, p1, p2, repeat), validated by :func:`spongemem.protocol.config.parse_config`
-and flattened by :func:`spongemem.protocol.runner.expand` into the same operations the
+and flattened by :func:`spongemem.protocol.steps.expand` into the same operations the
 simulator runs.  ``friction`` and ``reset`` have no meaning on a real sample and are refused.
 The ``[calibration]`` table is the calibration file of ``spongemem analyse``
 (:mod:`spongemem.data.calibration`), inline or as a path relative to the config file; the rig
@@ -180,7 +180,7 @@ def parse_rig_run_config(data: dict, base: Path | None = None) -> RigRunConfig:
 
 
 def _check(cfg: RigRunConfig) -> None:
-    from spongemem.protocol.runner import expand
+    from spongemem.protocol.steps import expand
 
     g = cfg.calibration.geometry
     if g.L0 is None:

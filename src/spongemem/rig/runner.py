@@ -1,7 +1,7 @@
 """Run a rig config's protocol on the bench, with the safety limits, streaming every sample.
 
 The multimeters are set to DC volts (their ``range`` and ``nplc``), the stages made ready, and
-the steps flattened by :func:`spongemem.protocol.runner.expand` into the operations the
+the steps flattened by :func:`spongemem.protocol.steps.expand` into the operations the
 simulator runs; each operation becomes stage moves, sampled every
 ``motion.sample_interval`` s (time, both stage positions, both voltages, both forces):
 
@@ -83,7 +83,7 @@ class RigRunner:
     """
 
     def __init__(self, cfg, bench, record_path, progress=None, parameters: dict | None = None):
-        from spongemem.protocol.runner import expand
+        from spongemem.protocol.steps import expand
 
         self.cfg, self.bench = cfg, bench
         self.m, self.lim = cfg.motion, cfg.limits
