@@ -146,3 +146,35 @@ def test_erase_compares_with_the_cycles_since_the_last_reset(tmp_path):
     first = np.asarray(run["cycles"]["first_record"])
     since = int(run["erase"]["since"][0])
     assert len(first) == 2 and first[0] < since <= first[1] < int(run["erase"]["record"][0])
+
+
+def test_a_relaxation_stopped_mid_rearrangement_is_extended(tmp_path):
+    """A relaxation that hits solver.max_iter while a node is still off balance by more than
+    the load scale gets up to EXTENSIONS more rounds; one that stops in chatter below it does
+    not. Exercised with a tiny iteration cap on a quasi-static compression."""
+    r = Runner(_cfg([{"type": "solver", "mode": "quasistatic"},
+                     {"type": "compress", "gamma": 0.3}], solver={"max_iter": 100}),
+               tmp_path)
+    groups, calls = [], []
+    sim_relax, run_relax = r.sim.relax, r._relax
+
+    def relax(*a, **k):
+        res = sim_relax(*a, **k)
+        calls.append((res.converged, res.residual / r.sim.force_scale))
+        return res
+
+    def grouped(rtol):
+        calls.clear()
+        out = run_relax(rtol)
+        groups.append(list(calls))
+        return out
+
+    r.sim.relax, r._relax = relax, grouped
+    r.run()
+    assert any(len(g) > 1 for g in groups)
+    for g in groups:
+        assert 1 <= len(g) <= 1 + r.EXTENSIONS
+        assert all(not ok and res > r.AVALANCHE for ok, res in g[:-1])
+        ok, res = g[-1]
+        assert ok or res <= r.AVALANCHE or len(g) == 1 + r.EXTENSIONS
+    assert r.extended == sum(len(g) - 1 for g in groups)

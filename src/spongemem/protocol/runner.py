@@ -71,6 +71,7 @@ class Runner:
                                 self.bins)
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
+        self.extended = 0      # extra rounds given to relaxations stopped mid-rearrangement
         # per config step: wall time (s), force evaluations, relaxations, capped relaxations
         self.costs: dict[int, list] = {}
         self._new_sim()
@@ -112,12 +113,23 @@ class Runner:
         self.pristine = self.sim.x.copy()
         self.release_rms = math.nan
 
+    # a relaxation that reaches solver.max_iter with a residual above AVALANCHE x the load
+    # scale stopped inside a rearrangement (a node off balance by a rod's bending force), not
+    # in the chatter of a jammed packing; it gets up to EXTENSIONS more rounds of max_iter
+    AVALANCHE, EXTENSIONS = 1.0, 3
+
     def _relax(self, rtol):
-        """FIRE relaxation capped at ``solver.max_iter``; unconverged ones are counted (and
-        reported) rather than stopping the run: deep in densification frictional packings can
-        keep a residual far above the tolerance."""
+        """FIRE relaxation capped at ``solver.max_iter`` (extended while the packing is still
+        rearranging, see ``AVALANCHE``); unconverged ones are counted (and reported) rather
+        than stopping the run: deep in densification frictional packings can keep a residual
+        far above the tolerance."""
         sol = self.cfg.solver
         res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
+        for _ in range(self.EXTENSIONS):
+            if res.converged or res.residual <= self.AVALANCHE * self.sim.force_scale:
+                break
+            self.extended += 1
+            res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         self.relaxations += 1
         if not res.converged:
             self.unconverged += 1
@@ -397,6 +409,7 @@ class Runner:
             self.writer.close({"relaxations": self.relaxations,
                                "unconverged_relaxations": self.unconverged,
                                "worst_residual_over_force_scale": self.worst_residual,
+                               "extended_relaxations": self.extended,
                                "compression_records": self.compression_records,
                                "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
         return self.writer.summary()
