@@ -78,7 +78,9 @@ def test_preconditioned_relaxation_finds_the_same_equilibrium_with_5x_fewer_eval
 
 def test_preconditioner_solves_with_the_factors_of_the_free_block():
     """lu_solve with SuperLU's factors (row and column permutations) equals a dense solve of
-    the free-free block of a symmetric definite matrix, and leaves fixed DOFs at 0."""
+    the free-free block of a symmetric definite matrix, and leaves fixed DOFs at 0; the
+    matrix arrives as the assembly gives it: shuffled triplets with duplicates to be summed
+    and explicit zeros."""
     from spongemem.engine.precon import Preconditioner, lu_solve
     rng = np.random.default_rng(1)
     n = 40
@@ -88,7 +90,12 @@ def test_preconditioner_solves_with_the_factors_of_the_free_block():
     free[3, 1] = free[7, 0] = free[7, 1] = False
     pre = Preconditioner(free)
     rows, cols = np.nonzero(A)
-    pre.refresh(rows, cols, A[rows, cols], 2 * n)
+    w = rng.random(rows.size)
+    vals = np.concatenate([w * A[rows, cols], (1 - w) * A[rows, cols], np.zeros(50)])
+    extra = rng.integers(0, 2 * n, 50)
+    rows, cols = np.concatenate([rows, rows, extra]), np.concatenate([cols, cols, extra[::-1]])
+    order = rng.permutation(rows.size)
+    pre.refresh(rows[order], cols[order], vals[order], 2 * n)
     f = rng.standard_normal((n, 2))
     out = np.zeros((n, 2))
     lu_solve(f, out, pre.idx, pre.work, *pre.factors)

@@ -187,25 +187,106 @@ class Preconditioner:
         self.work = np.zeros(self.idx.size)
 
     def refresh(self, rows, cols, vals, ndof):
-        A = sp.csc_matrix((vals, (rows, cols)), shape=(ndof, ndof))[self.idx][:, self.idx]
-        d = A.diagonal()
-        shift = SHIFT * float(d.max()) if d.size else 1.0
-        # a DOF no element reaches (an isolated node) gets the shift alone
-        A = (A + sp.diags(np.where(d > 0, 0.0, 1.0) + shift)).tocsc()
+        # the free DOFs' block summed straight into sorted CSC: slicing a full matrix and
+        # letting scipy sum the duplicates (about 60 triplets per unknown) cost as much as
+        # the factorisation
+        pos = np.full(ndof, -1, np.int64)
+        pos[self.idx] = np.arange(self.idx.size)
+        n = self.idx.size
+        indptr, indices, data = _free_csc(rows, cols, vals, pos, n, SHIFT)
+        A = sp.csc_matrix((data, indices, indptr), shape=(n, n))
+        A.has_sorted_indices = True
+        A.has_canonical_format = True
         # P is symmetric and definite: minimum degree on its pattern with diagonal pivots
         # only keeps the ordering's fill (38-62 nonzeros per unknown on honeycombs of 1.6 k
         # to 16 k nodes, half of minimum degree on A^T A with pivoting)
         lu = splu(A, permc_spec="MMD_AT_PLUS_A",
                   options={"SymmetricMode": True, "DiagPivotThresh": 0.0})
-        L, U = lu.L.tocsc(), lu.U.tocsc()
-        L.sort_indices()
-        U.sort_indices()
+        L, U = lu.L, lu.U
+        Lp, Li, Lx = L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data.copy()
+        Up, Ui, Ux = U.indptr.astype(np.int64), U.indices.astype(np.int64), U.data.copy()
+        # lu_solve needs each column's diagonal first in L and last in U, nothing more
+        _diagonal_to(Lp, Li, Lx, True)
+        _diagonal_to(Up, Ui, Ux, False)
         self.factors = (lu.perm_r.astype(np.int64), lu.perm_c.astype(np.int64),
-                        L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data,
-                        U.indptr.astype(np.int64), U.indices.astype(np.int64), U.data)
+                        Lp, Li, Lx, Up, Ui, Ux)
         self.factorisations += 1
         # iterations a factorisation costs, from its fill (deterministic, unlike a timing)
         self.payback = int(PAYBACK * (L.nnz + U.nnz) / max(1, self.idx.size))
+
+
+@kernel()
+def _free_csc(rows, cols, vals, pos, n, shift):
+    """CSC arrays (indptr, sorted row indices, summed values) of the block of the triplets
+    ``(rows, cols, vals)`` over the DOFs with ``pos >= 0`` (renumbered ``pos``; zero
+    triplets skipped, so the pattern is that of the nonzero elements), plus
+    ``shift`` x the largest diagonal on every diagonal and 1 on a diagonal nothing reaches."""
+    cnt = np.zeros(n + 1, np.int64)
+    for q in range(rows.shape[0]):
+        if vals[q] != 0.0 and pos[rows[q]] >= 0 and pos[cols[q]] >= 0:
+            cnt[pos[cols[q]] + 1] += 1
+    for j in range(n):
+        cnt[j + 1] += cnt[j] + 1          # + 1: room for the diagonal in every column
+    start = cnt.copy()
+    ri = np.empty(cnt[n], np.int64)
+    rv = np.empty(cnt[n])
+    fill = start[:n].copy()
+    for j in range(n):                    # the diagonal first, so that it always exists
+        ri[fill[j]], rv[fill[j]] = j, 0.0
+        fill[j] += 1
+    for q in range(rows.shape[0]):        # bucketed by column, in input order
+        r, c = pos[rows[q]], pos[cols[q]]
+        if vals[q] != 0.0 and r >= 0 and c >= 0:
+            ri[fill[c]], rv[fill[c]] = r, vals[q]
+            fill[c] += 1
+    slot = np.full(n, -1, np.int64)
+    indptr = np.zeros(n + 1, np.int64)
+    indices = np.empty(cnt[n], np.int64)
+    data = np.empty(cnt[n])
+    diag = np.empty(n, np.int64)
+    k, dmax = 0, 0.0
+    for j in range(n):
+        k0 = k
+        for q in range(start[j], start[j + 1]):
+            r = ri[q]
+            if slot[r] < k0:
+                slot[r] = k
+                indices[k], data[k] = r, 0.0
+                k += 1
+            data[slot[r]] += rv[q]
+        for q in range(k0 + 1, k):        # insertion sort: a column has tens of entries
+            r, v = indices[q], data[q]
+            p = q - 1
+            while p >= k0 and indices[p] > r:
+                indices[p + 1], data[p + 1] = indices[p], data[p]
+                p -= 1
+            indices[p + 1], data[p + 1] = r, v
+        for q in range(k0, k):
+            slot[indices[q]] = q
+        indptr[j + 1] = k
+        diag[j] = slot[j]
+        dmax = max(dmax, data[diag[j]])
+    s = shift * dmax if n else 1.0
+    for j in range(n):
+        q = diag[j]
+        data[q] += (1.0 if data[q] <= 0.0 else 0.0) + s
+    return indptr, indices[:k].copy(), data[:k].copy()
+
+
+@kernel()
+def _diagonal_to(p, ind, val, first):
+    """Swap each CSC column's diagonal entry to its first (``first``) or last slot, in place;
+    raises if a column has none (a singular factor)."""
+    for j in range(p.shape[0] - 1):
+        lo, hi = p[j], p[j + 1]
+        dest = lo if first else hi - 1
+        q = lo
+        while q < hi and ind[q] != j:
+            q += 1
+        if q == hi:
+            raise ValueError("triangular factor without a diagonal entry")
+        ind[q], ind[dest] = ind[dest], ind[q]
+        val[q], val[dest] = val[dest], val[q]
 
 
 @kernel()
