@@ -112,3 +112,24 @@ def test_power_law_exponent_error_is_the_slope_scatter():
                      for _ in range(4000)])
     assert np.mean(fits[:, 0]) == pytest.approx(2.0, abs=0.02)
     assert np.sqrt(np.mean(fits[:, 1] ** 2)) == pytest.approx(np.std(fits[:, 0]), rel=0.05)
+
+
+def test_dissipation_is_fitted_on_p1_loops_where_the_run_has_them():
+    """Claim 6 follows the paper's fig. 2d: loops of indentations into the erased sample (P1).
+    With three P1 depths the P2 cycles (whose loops start from the previous dent) are left
+    out; with fewer the plastic P2 cycles stand in."""
+    import numpy as np
+    from spongemem.analysis.claims import _dissipation, _Run
+
+    Ic = np.array([1e-3, 2e-3, 3e-3, 1e-3, 2e-3, 3e-3])
+    dE = np.concatenate([1e-6 * (Ic[:3] / 1e-3) ** 2, 1e-6 * (Ic[3:] / 1e-3)])
+
+    def claim(protocols):
+        cyc = {"index": list(range(6)), "gamma": [0.6] * 6, "mu": [0.5] * 6, "I_c": Ic,
+               "dissipated_energy": dE, "protocol": protocols}
+        return _dissipation(_Run({"cycles": cyc, "series": {}, "summary": {}}))
+
+    c = claim(["P1"] * 3 + ["P2"] * 3)
+    assert c.status == "holds" and "alpha = 2.00" in c.measured and "P1, 3 cycles" in c.measured
+    c = claim(["P1", "P2", "P2", "P2", "P2", "P2"])       # one P1 depth: P2 stands in
+    assert c.status == "fails" and "P2, 5 cycles" in c.measured

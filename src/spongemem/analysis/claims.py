@@ -175,16 +175,22 @@ def _erase(r: _Run) -> Claim:
 
 
 def _dissipation(r: _Run) -> Claim:
-    sel = _plastic_cycles(r) | (r.state("plastic") & r.protocol("P2"))
-    Ic, dE = r.col("I_c")[sel], r.col("dissipated_energy")[sel]
-    ok_pts = (Ic > 0) & (dE > 0)
-    if np.unique(np.round(Ic[ok_pts], 9)).size < 2:
+    # the paper's fig. 2d: loops of indentations into the erased sample (P1); a P2 cycle's
+    # loop starts from the previous cycle's dent, so without three P1 depths the plastic P2
+    # cycles stand in
+    plastic = r.state("plastic") & (r.col("I_c") > 0) & (r.col("dissipated_energy") > 0)
+    for name in ("P1", "P2"):
+        sel = plastic & r.protocol(name)
+        if np.unique(np.round(r.col("I_c")[sel], 9)).size >= (3 if name == "P1" else 2):
+            break
+    else:
         return Claim(6, "dissipation ~ I_c^alpha", "-", "1.6 <= alpha <= 2.4", "n/a")
-    alpha, err = power_law_exponent(Ic[ok_pts], dE[ok_pts])
-    span = float(Ic[ok_pts].max() / Ic[ok_pts].min())
+    Ic, dE = r.col("I_c")[sel], r.col("dissipated_energy")[sel]
+    alpha, err = power_law_exponent(Ic, dE)
+    span = float(Ic.max() / Ic.min())
     return Claim(6, "dissipation ~ I_c^alpha",
-                 f"alpha = {alpha:.2f} +- {_f(err, '{:.2f}')} ({ok_pts.sum()} cycles, I_c over a "
-                 f"factor {span:.2g})", "1.6 <= alpha <= 2.4 in the plastic state",
+                 f"alpha = {alpha:.2f} +- {_f(err, '{:.2f}')} ({name}, {sel.sum()} cycles, I_c "
+                 f"over a factor {span:.2g})", "1.6 <= alpha <= 2.4 in the plastic state",
                  _status(1.6 <= alpha <= 2.4))
 
 
