@@ -114,22 +114,33 @@ def test_power_law_exponent_error_is_the_slope_scatter():
     assert np.sqrt(np.mean(fits[:, 1] ** 2)) == pytest.approx(np.std(fits[:, 0]), rel=0.05)
 
 
-def test_dissipation_is_fitted_on_p1_loops_where_the_run_has_them():
-    """Claim 6 follows the paper's fig. 2d: loops of indentations into the erased sample (P1).
-    With three P1 depths the P2 cycles (whose loops start from the previous dent) are left
-    out; with fewer the plastic P2 cycles stand in."""
+def test_dissipation_is_fitted_on_loops_into_the_erased_sample():
+    """Claim 6 follows the paper's fig. 2d: loops of indentations into the erased,
+    re-compressed sample, i.e. P1 cycles and the first cycle of a P2 sequence. The later P2
+    cycles (whose loops start from the previous dent) are left out; with fewer than three
+    such depths all plastic P2 cycles stand in."""
     import numpy as np
     from spongemem.analysis.claims import _dissipation, _Run
+    from spongemem.results.rundir import PHASES
 
-    Ic = np.array([1e-3, 2e-3, 3e-3, 1e-3, 2e-3, 3e-3])
-    dE = np.concatenate([1e-6 * (Ic[:3] / 1e-3) ** 2, 1e-6 * (Ic[3:] / 1e-3)])
+    mm = 1e-3
+    # P1 to 1 and 3 mm, then a compression and P2 to 2, 2.5, 3 mm; a cycle takes 10 records
+    Ic = np.array([1, 3, 2, 2.5, 3]) * mm
+    fresh_loop = 1e-6 * (Ic / mm) ** 2
+    dE = np.where([1, 1, 1, 0, 0], fresh_loop, 1e-6 * Ic / mm)
 
-    def claim(protocols):
-        cyc = {"index": list(range(6)), "gamma": [0.6] * 6, "mu": [0.5] * 6, "I_c": Ic,
-               "dissipated_energy": dE, "protocol": protocols}
-        return _dissipation(_Run({"cycles": cyc, "series": {}, "summary": {}}))
+    def claim(compressed_before):
+        first = 10 * np.arange(1, 6) + 5
+        phase = np.full(60, PHASES.index("load"))
+        for c in compressed_before:
+            phase[first[c] - 3] = PHASES.index("compress")
+        cyc = {"index": list(range(5)), "gamma": [0.6] * 5, "mu": [0.5] * 5, "I_c": Ic,
+               "dissipated_energy": dE, "protocol": ["P1", "P1", "P2", "P2", "P2"],
+               "first_record": first}
+        return _dissipation(_Run({"cycles": cyc, "series": {"phase": phase}, "summary": {}}))
 
-    c = claim(["P1"] * 3 + ["P2"] * 3)
-    assert c.status == "holds" and "alpha = 2.00" in c.measured and "P1, 3 cycles" in c.measured
-    c = claim(["P1", "P2", "P2", "P2", "P2", "P2"])       # one P1 depth: P2 stands in
-    assert c.status == "fails" and "P2, 5 cycles" in c.measured
+    c = claim([0, 1, 2])
+    assert c.status == "holds" and "alpha = 2.00" in c.measured
+    assert "P1 loops, 3 cycles" in c.measured
+    c = claim([0, 1])        # no compression before the P2: two fresh depths, P2 stands in
+    assert "P2, 3 cycles" in c.measured and c.status == "fails"

@@ -150,8 +150,9 @@ def test_erase_compares_with_the_cycles_since_the_last_reset(tmp_path):
 
 def test_a_relaxation_stopped_mid_rearrangement_is_extended(tmp_path):
     """A relaxation that hits solver.max_iter while a node is still off balance by more than
-    the load scale gets up to EXTENSIONS more rounds; one that stops in chatter below it does
-    not. Exercised with a tiny iteration cap on a quasi-static compression."""
+    the load scale gets up to EXTENSIONS more rounds while each round halves the residual; one
+    that stops in chatter below it does not. Exercised with a tiny iteration cap on a
+    quasi-static compression."""
     r = Runner(_cfg([{"type": "solver", "mode": "quasistatic"},
                      {"type": "compress", "gamma": 0.3}], solver={"max_iter": 100}),
                tmp_path)
@@ -175,6 +176,9 @@ def test_a_relaxation_stopped_mid_rearrangement_is_extended(tmp_path):
     for g in groups:
         assert 1 <= len(g) <= 1 + r.EXTENSIONS
         assert all(not ok and res > r.AVALANCHE for ok, res in g[:-1])
+        # every round that was followed by another had halved the residual before it
+        assert all(g[i][1] <= 0.5 * g[i - 1][1] for i in range(1, len(g) - 1))
         ok, res = g[-1]
-        assert ok or res <= r.AVALANCHE or len(g) == 1 + r.EXTENSIONS
+        stalled = len(g) > 1 and res > 0.5 * g[-2][1]
+        assert ok or res <= r.AVALANCHE or len(g) == 1 + r.EXTENSIONS or stalled
     assert r.extended == sum(len(g) - 1 for g in groups)

@@ -3,7 +3,8 @@
 On a 2D honeycomb: compress to an elastic strain and run P2; release; compress to a plastic
 strain and run P2; from the pristine network, quasi-statically, compress to the plastic strain,
 indent, withdraw, release, re-compress and indent again (the erase check); P1 at the plastic
-strain to 1, 2 and 3 rod lengths (the paper's loops of fig. 2c-d); then from the
+strain to 1 and 3 rod lengths (with the first plastic P2 cycle, the paper's loops of fig.
+2c-d); then from the
 pristine network the same plastic P2 with rod-rod mu = 0 (friction is the cause; the plates,
 floor and punch keep mu = 0.5, since with frictionless plates the whole sample slides and
 re-buckles under the punch, which is a different experiment).
@@ -23,8 +24,9 @@ def demo_dict(quick: bool = False, seed: int = 1) -> dict:
     p2 = {"type": "p2", "I_c": [2 * L, 2.5 * L, 3 * L]}
     p2_short = {"type": "p2", "I_c": [2 * L, 3 * L]}
     indent = {"type": "indent", "depth": 2 * L}
-    # the paper's fig. 2c-d protocol: every indentation into the erased, re-compressed sample
-    p1 = {"type": "p1", "gamma": PLASTIC, "I_c": [1 * L, 2 * L, 3 * L]}
+    # the paper's fig. 2c-d protocol, every indentation into the erased, re-compressed
+    # sample; with the first plastic P2 cycle (the same protocol, to 2 l) the loops of claim 6
+    p1 = {"type": "p1", "gamma": PLASTIC, "I_c": [1 * L, 3 * L]}
     qs, rate = ({"type": "solver", "mode": m} for m in ("quasistatic", "rate"))
     return {
         "name": "demo-quick" if quick else "demo",

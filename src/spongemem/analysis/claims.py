@@ -174,14 +174,26 @@ def _erase(r: _Run) -> Claim:
                  _status(ok))
 
 
+def _fresh(r: _Run):
+    """Cycles that are the first indentation since a compression (a compress record lies
+    between the previous cycle's start and theirs), or the run's first cycle."""
+    first = r.col("first_record")
+    ph = np.asarray(r.ser.get("phase", []))
+    comp = np.nonzero(ph == PHASES.index("compress"))[0]
+    out = np.zeros(r.n, bool)
+    for c in range(r.n):
+        out[c] = c == 0 or bool(np.any((comp >= first[c - 1]) & (comp < first[c])))
+    return out
+
+
 def _dissipation(r: _Run) -> Claim:
-    # the paper's fig. 2d: loops of indentations into the erased sample (P1); a P2 cycle's
-    # loop starts from the previous cycle's dent, so without three P1 depths the plastic P2
-    # cycles stand in
+    # the paper's fig. 2d: loops of indentations into the erased, re-compressed sample: P1
+    # cycles and the first cycle of every P2 sequence (the same protocol); without three such
+    # depths all plastic P2 cycles stand in, whose loops start from the previous dent
     plastic = r.state("plastic") & (r.col("I_c") > 0) & (r.col("dissipated_energy") > 0)
-    for name in ("P1", "P2"):
-        sel = plastic & r.protocol(name)
-        if np.unique(np.round(r.col("I_c")[sel], 9)).size >= (3 if name == "P1" else 2):
+    fresh = plastic & (r.protocol("P1") | (r.protocol("P2") & _fresh(r)))
+    for name, sel in (("P1 loops", fresh), ("P2", plastic & r.protocol("P2"))):
+        if np.unique(np.round(r.col("I_c")[sel], 9)).size >= (3 if sel is fresh else 2):
             break
     else:
         return Claim(6, "dissipation ~ I_c^alpha", "-", "1.6 <= alpha <= 2.4", "n/a")
@@ -335,14 +347,15 @@ def return_point_memory(curves, tol: float = 0.1):
 def _return_point(r: _Run) -> Claim:
     """P2 loading curves stay below the pristine envelope up to the previous I_c and meet it
     there within 10 %, in every sequence of plastic P2 cycles (same gamma and mu, growing I_c,
-    no other cycle between)."""
+    no other cycle or compression between)."""
     p2 = np.nonzero(r.protocol("P2") & r.state("plastic"))[0]
+    fresh = _fresh(r)
+    g, mu, Ic = r.col("gamma"), r.col("mu"), r.col("I_c")
     seqs, worst, below, n = [], -math.inf, True, 0
     for c in p2:
         s = seqs[-1] if seqs else None
-        if s and c == s[-1] + 1 and np.isclose(r.col("gamma")[c], r.col("gamma")[s[-1]],
-                                                atol=1e-3) \
-                and r.col("mu")[c] == r.col("mu")[s[-1]] and r.col("I_c")[c] > r.col("I_c")[s[-1]]:
+        if s and c == s[-1] + 1 and not fresh[c] and np.isclose(g[c], g[s[-1]], atol=1e-3) \
+                and mu[c] == mu[s[-1]] and Ic[c] > Ic[s[-1]]:
             s.append(c)
         else:
             seqs.append([c])

@@ -115,7 +115,8 @@ class Runner:
 
     # a relaxation that reaches solver.max_iter with a residual above AVALANCHE x the load
     # scale stopped inside a rearrangement (a node off balance by a rod's bending force), not
-    # in the chatter of a jammed packing; it gets up to EXTENSIONS more rounds of max_iter
+    # in the chatter of a jammed packing; it gets up to EXTENSIONS more rounds of max_iter,
+    # as long as each round at least halves the residual (a chattering one does not)
     AVALANCHE, EXTENSIONS = 1.0, 3
 
     def _relax(self, rtol):
@@ -125,10 +126,13 @@ class Runner:
         far above the tolerance."""
         sol = self.cfg.solver
         res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
+        before = math.inf
         for _ in range(self.EXTENSIONS):
-            if res.converged or res.residual <= self.AVALANCHE * self.sim.force_scale:
+            if res.converged or res.residual <= self.AVALANCHE * self.sim.force_scale \
+                    or res.residual > 0.5 * before:
                 break
             self.extended += 1
+            before = res.residual
             res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         self.relaxations += 1
         if not res.converged:
