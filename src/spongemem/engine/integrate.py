@@ -147,7 +147,7 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
         return 0, DONE
     d2c = np.zeros(stats.shape[0])
     hs2 = half_skin * half_skin
-    d2 = _verlet_nodes(0, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
+    d2 = _verlet_nodes(np.int64(0), dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
                        x_build, d2c)
     for step in range(nmax):
         _move_bodies(pl, ind, dt)
@@ -161,7 +161,7 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
         elif d2 > hs2:
             code = REBUILD
         last = code != DONE or step == nmax - 1
-        d2 = _verlet_nodes(1 if last else 2, dt, x, xp, v, f, fbuf, stats, free, vpres, m,
+        d2 = _verlet_nodes(np.int64(1 if last else 2), dt, x, xp, v, f, fbuf, stats, free, vpres, m,
                            m_grav, gvec, fext, eta, x_build, d2c)
         _book(stats, pl, ind, acc)
         if last:

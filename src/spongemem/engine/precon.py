@@ -88,7 +88,7 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
     rows = np.empty(cap, np.int64)
     cols = np.empty(cap, np.int64)
     vals = np.empty(cap)
-    k = 0
+    k = np.int64(0)
     two = np.empty(2, np.int64)
     three = np.empty(3, np.int64)
     w2 = np.empty(2)        # a segment's ends: stretching (1, -1)
