@@ -1,0 +1,73 @@
+"""Dissipation study (issue 3, claim 6): how the loop area of an indentation into the erased
+sample grows with its depth, at the demo's constant rate and quasi-statically.
+
+On the demo's network (10 x 5 honeycomb, l = 0.5 mm, flat punch 4 l), network seeds 1-3:
+P1 at gamma = 0.6 to 1, 1.5, 2 and 3 l (every cycle released, re-compressed and indented
+once, as for the paper's fig. 2c-d), once with plates and punch at I_n = 0.05 and once
+quasi-statically. Each row is one run: the loop areas, the exponent alpha of dE ~ I_c^alpha
+with its standard error, and I_d/I_c. Run::
+
+    python -m spongemem.studies.dissipation [--out DIR]
+
+It prints the machine and sizes and writes ``dissipation.md`` into DIR (default the shipped
+``results/``).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+import tempfile
+
+import numpy as np
+
+from spongemem.analysis.claims import power_law_exponent
+from spongemem.demo import PLASTIC, demo_dict, L
+from spongemem.protocol import parse_config, run_config
+from spongemem.studies import run_study
+
+SEEDS = (1, 2, 3)
+MOTIONS = (("rate, I_n = 0.05", "rate"), ("quasistatic", "quasistatic"))
+I_C = (1 * L, 1.5 * L, 2 * L, 3 * L)
+
+
+def measure(seed: int, mode: str, work: Path):
+    """(loop areas in J, I_d/I_c) of the P1 cycles of one run on the demo network."""
+    d = demo_dict(seed=seed)
+    d["solver"]["mode"] = mode
+    d["output"]["snapshots"] = False
+    d["steps"] = [{"type": "p1", "gamma": PLASTIC, "I_c": list(I_C)}]
+    cyc = run_config(parse_config(d), work)["cycles"]
+    return (np.array([c["dissipated_energy"] for c in cyc]),
+            np.array([c["I_d_surface"] / c["I_c"] for c in cyc]))
+
+
+def _rows():
+    for name, mode in MOTIONS:
+        for seed in SEEDS:
+            with tempfile.TemporaryDirectory() as tmp:
+                dE, ratio = measure(seed, mode, Path(tmp) / "run")
+            alpha, err = power_law_exponent(I_C, dE)
+            yield [name, str(seed), ", ".join(f"{1e9 * v:.0f}" for v in dE),
+                   f"{alpha:.2f} +- {err:.2f}", "holds" if 1.6 <= alpha <= 2.4 else "fails",
+                   ", ".join(f"{v:.3f}" for v in ratio)]
+
+
+def _footer(rows):
+    out = []
+    for name, _ in MOTIONS:
+        a = [float(r[3].split()[0]) for r in rows if r[0] == name]
+        ok = sum(r[4] == "holds" for r in rows if r[0] == name)
+        out.append(f"{name}: alpha {np.mean(a):.2f} +- {np.std(a, ddof=1):.2f} (mean +- sd over "
+                   f"seeds), 1.6 <= alpha <= 2.4 on {ok} of {len(a)}")
+    return "; ".join(out) + "."
+
+
+def main():
+    run_study(__doc__, "dissipation", "Dissipation against depth over seeds and motions",
+              f"demo network (10 x 5 honeycomb, l = {L} m), gamma = {PLASTIC}, "
+              f"P1 to {', '.join(f'{v / L:g}' for v in I_C)} l",
+              ["motion", "seed", "dE (nJ)", "alpha", "claim 6", "I_d/I_c"], _rows(),
+              footer=_footer)
+
+
+if __name__ == "__main__":
+    main()
