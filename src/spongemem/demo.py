@@ -100,55 +100,67 @@ relaxed to equilibrium), switched by `solver` steps. `python -m spongemem.studie
 the same steps both ways on the demo network (table below). What it and the runs behind this
 change showed:
 
-- **At a constant rate the compression carries drag.** Initial modulus 4.4e4 Pa against
-  2.7e4 Pa quasi-statically, gamma_c 0.089 against 0.164. So the summary's compression
-  observables and claim 8 come from a quasi-static compression when the run has one as deep
-  as its deepest rate one (here the erase check's).
+- **At a constant rate the compression carries drag.** Initial modulus 4.6e4 Pa against
+  2.7e4 Pa quasi-statically, gamma_c 0.079 against 0.164, and a plateau only 4.6x flatter
+  than the initial slope (claim 8 fails there; 8.4x quasi-statically). So the summary's
+  compression observables and claim 8 come from a quasi-static compression when the run has
+  one as deep as its deepest rate one (here the erase check's).
 - **Rate-mode re-compression is chaotic.** After a release the network is back within
-  4e-4 to 3e-3 l of the pristine one. Re-compressed at I_n = 0.05 its surface ends 0.08-0.15 l
+  4e-4 to 3e-3 l of the pristine one. Re-compressed at I_n = 0.05 its surface ends 0.10-0.11 l
   (RMS) from the first compression's, and the fluctuations of the fresh loading curve
-  correlate with the first by 0.89 and -0.27 (motion study, rate-compressed rows).
-  Quasi-statically the numbers are 0.008 l and 0.99 (demo, one cycle before the release), or
-  0.060 l and 0.99 (study, three P2 cycles). Lower rates converge slowly. These single-seed
-  figures were measured before the concave-joint contact fix, as the surface RMS between two
-  compressions to 0.6: I_n = 0.1: 0.09 l; 0.05: 0.20 l; 0.02: 0.06 l; 0.01: 0.03 l;
-  quasi-static: 0.013 l.
+  correlate with the first by 0.27 (rate) and 0.99 (rate compression, quasi-static
+  indentation; motion study). Quasi-statically the numbers are 0.080 l and 0.99 (demo, one
+  cycle before the release) or 0.081 l and 0.99 (study, three P2 cycles). Lower rates
+  converge slowly. These single-seed figures were measured before the concave-joint contact
+  fix, as the surface RMS between two compressions to 0.6: I_n = 0.1: 0.09 l; 0.05: 0.20 l;
+  0.02: 0.06 l; 0.01: 0.03 l; quasi-static: 0.013 l.
 - **In 2D the grip needs a rate compression, and not every one gives it.** The flat punch's
-  return force went negative only on samples compressed at I_n = 0.05: -0.62, -0.11 and 0 mN
-  in the demo over seeds 1-3 and -0.24 mN in the motion study. Indented quasi-statically,
-  the motion study's rate-compressed sample gave 0 here and -2.4 mN in the same study before
-  the chunking change below (one realization each). After a quasi-static compression the
-  return force was exactly 0 in every run: in the motion study, and before the change with
-  the punch at I_n = 0.05, 0.02 or quasi-static (F_max 3.2, 2.7 and 3.7 mN, loop areas 494,
-  355 and 535 nJ, against 8.1 mN and 2.6 uJ in the demo's first plastic cycle now). So the
-  grip, and most of the stiffness of the plastic loops, belong to the packing that a rate
-  compression leaves. Presumably the drag of the moving sample compacts it from the plates
-  inward; this was not tested. A quasi-static 2D sample shows no grip, which leaves it to
-  the 3D networks, as the issue foresaw. Round indenters on rate-compressed samples (grip
-  study, 10 x 4 network, gamma = 0.6) grip at R = 0.75 mm (-0.015 mN with indenter
-  mu = 0.5, -0.45 mN with mu = 2), not at R = 0.375 mm nor when withdrawn at I_n = 0.01;
-  before the chunking change the same grid showed no grip at all, so these too are single
-  realizations near the threshold. At gamma = 0.8 the rate compression still stops on the
-  pass-through guard.
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.096, 0.11, 0.15 (P2 to 2, 2.5 and 3 l),
-  and 0.008, 0.046 with rod-rod mu = 0. At the rate: 0.15, 0.13, 0.27, and -0.10, -0.06. The
-  quasi-static first cycle sits just below the 0.1 threshold, and single runs of this buckled
-  packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
+  return force went negative only on samples compressed at I_n = 0.05: -0.36, -0.12 and 0 mN
+  in the demo over seeds 1-3 and -0.45 mN in the motion study. Indented quasi-statically,
+  the motion study's rate-compressed sample gave 0 here (-2.4 mN in an earlier realization).
+  After a quasi-static compression the return force was exactly 0 in every run: in the
+  motion study, and in earlier realizations with the punch at I_n = 0.05, 0.02 or
+  quasi-static (F_max 3.2, 2.7 and 3.7 mN, loop areas 494, 355 and 535 nJ, against 7.0 mN
+  and 2.3 uJ in the demo's first plastic cycle now). So the grip, and most of the stiffness
+  of the plastic loops, belong to the packing that a rate compression leaves. Presumably the
+  drag of the moving sample compacts it from the plates inward; this was not tested. A
+  quasi-static 2D sample shows no grip, which leaves it to the 3D networks, as the issue
+  foresaw. Round indenters on rate-compressed samples (grip study, 10 x 4 network,
+  gamma = 0.6) grip at R = 0.75 mm (-0.015 mN with indenter mu = 0.5, -0.45 mN with mu = 2),
+  not at R = 0.375 mm nor when withdrawn at I_n = 0.01; in an earlier realization the same
+  grid showed no grip at all, so these too are single realizations near the threshold. At
+  gamma = 0.8 the rate compression still stops on the pass-through guard.
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.090, 0.107, 0.152 (P2 to 2, 2.5 and
+  3 l), and 0.005, 0.039 with rod-rod mu = 0. At the rate: 0.167, 0.160, 0.176, and -0.10,
+  -0.06. The quasi-static first cycle sits just below the 0.1 threshold, and single runs of
+  this buckled packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for
+  statistics): the demo's own first plastic cycle, on the network that the elastic section
+  left, keeps only 0.073 I_c.
+- **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
+  fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
+  protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
+  alone give 1.35-1.46 at the rate over their factor 1.5 in I_c. The dissipation study (table below,
+  P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the motions: at the rate alpha = 2.07, 1.96, 1.95 (the paper's quadratic
+  growth, on every seed), quasi-statically 4.12, 3.74, 4.52. Quasi-static loops to 1 l are
+  nearly closed (25-77 nJ against 370-710 nJ at the rate, I_d/I_c <= 0.05): the
+  quasi-static packing answers a shallow punch elastically and yields from about 2 l, so
+  over 1-3 l its exponent measures the onset of yield. The paper's 1-18 mm are 2-36 rod
+  lengths, far beyond such an onset; whether the quasi-static exponent falls towards 2 at
+  depths of many l was not tested (the demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
-  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within 1-7 %
+  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within 1-8 %
   and stays below it before on all three seeds quasi-statically, and on one of three at
-  I_n = 0.05 (join errors 9, 22, 10 %; the other two reloads rise above dips of the envelope).
-  Before the chunking change the same study gave 7, 7, 5 % (all hold) and 25, 34, 2 % (none
-  hold): six of six quasi-static realizations hold, one of six at the rate. Indented
-  quasi-statically after a rate compression: 4 % but above the envelope before (motion
-  study; 9 % and below before the change). The envelope is steep there (20-30 mN/mm) and
-  fluctuates by about 30 % from rod to rod, so a shift of the reload by l/5 in depth is 20 %
-  in force; presumably a punch moving at a constant rate leaves the packing shifted by that
-  much (not examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold
-  there; a quasi-static plastic P2 costs about 50 s more and loses claims 2-4 on seed 1), so
-  its claim 9 row is a rate result. Quasi-statically the surface after the deepest cycle can
-  also end above the reference (I_d/I_c = -0.49 on seed 3), as if the punch unlocked a
-  packing that then expands upward; not examined further.
+  I_n = 0.05 (join errors 5, 24, 16 %; the other two reloads rise above dips of the envelope
+  or miss it). Over the three realizations of this study so far (the engine's rounding
+  changed twice) that is nine of nine quasi-statically and two of nine at the rate. The
+  envelope is steep there (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a
+  shift of the reload by l/5 in depth is 20 % in force; presumably a punch moving at a
+  constant rate leaves the packing shifted by that much (not examined further). The demo
+  keeps the punch at I_n = 0.05 (claims 2-4 hold there in the motion study; a quasi-static
+  plastic P2 costs about 50 s more and loses claims 2-4), so its claim 9 row is a rate
+  result. Quasi-statically the surface after the deepest cycle can also end above the
+  reference (I_d/I_c = -0.49 on seed 3), as if the punch unlocked a packing that then expands
+  upward; not examined further.
 
 ### Over network seeds
 
@@ -158,26 +170,27 @@ The demo config with network seed 1 (the default), 2 and 3, one run each
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
 | 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.13, 0.19, 0.28 | 0.26, 0.39, 0.34 | 0.22, 0.19, 0.14 |
-| 3 mu = 0 I_d/I_c | -0.10, -0.06 | 0.26, 0.16 | 0.17, 0.13 |
-| 4 min F_ind (mN) | -0.62 | -0.11 | 0 |
-| 5 surface RMS, dent left, correlation | 0.008 l, -2 %, 0.99 | 0.044 l, -4 %, 0.98 | 0.011 l, 7 %, 0.99 |
-| 6 alpha | 1.46 | 0.67 | 0.13 |
-| 8 plateau slope ratio | 7.7 | 73 | 10.9 |
-| 9 join error | 16 % | 18 % | 29 % |
+| 2 plastic I_d/I_c | 0.073, 0.13, 0.22 | 0.25, 0.38, 0.33 | 0.27, 0.22, 0.17 |
+| 3 mu = 0 I_d/I_c | -0.10, -0.06 | 0.26, 0.15 | 0.17, 0.15 |
+| 4 min F_ind (mN) | -0.36 | -0.12 | 0 |
+| 5 surface RMS, dent left, correlation | 0.080 l, 4 %, 0.99 | 0.018 l, 2 %, 0.99 | 0.008 l, 4 %, 1.00 |
+| 6 alpha (P1 loops, 1-3 l) | 2.05 +- 0.28 | 2.06 +- 0.27 | 1.89 +- 0.02 |
+| 8 plateau slope ratio | 8.4 | 76 | 10.9 |
+| 9 join error | 43 % | 34 % | 18 % |
 
-Claims 1, 2, 5 and 8 hold on all three seeds, claim 4 on two. Claim 3 holds on seed 1
-only: on seeds 2 and 3 the frictionless packing keeps dents of 0.13-0.26 I_c, as large as
+Claims 1, 5, 6 and 8 hold on all three seeds, claims 2 and 4 on two. Claim 3 holds on seed 1
+only: on seeds 2 and 3 the frictionless packing keeps dents of 0.15-0.26 I_c, as large as
 the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
-held by its elastic multistability as well as by friction. The dissipation exponent, fitted
-over I_c = 2-3 l only (seed 1: 1.46 +- 0.23, the fit's standard error), scatters with the
-rate-mode loops (before the chunking change seed 1 gave 2.20, inside the band). Claim 9 fails on all three at the rate (see above).
+held by its elastic multistability as well as by friction. Claim 9 fails on all three at the
+rate (see above); claim 7 on all three (below).
 
-**Chunking.** Since session 6 networks of 400 nodes or more step in two work chunks on two
-threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo 1.4x faster. Summing the
-forces in two chunks changes the rounding, so every number above is a different realization
-of the same physics than the one before the change. Every study table in this report was
-re-measured after it.
+**Rounding.** Since session 6 networks of 400 nodes or more step in two work chunks on two
+threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo 1.4x faster, and since
+session 7 the preconditioner is assembled in numba (the quasi-static relaxations' refresh
+1.5x faster) and capped relaxations that are still rearranging are extended. Each of these
+changes the rounding or the path of the relaxations, so every number above is a different
+realization of the same physics than the one before the change. Every study table in this
+report was re-measured after them (the grip and localisation tables after the first).
 
 ### Localisation (claim 7)
 
