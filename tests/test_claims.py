@@ -144,3 +144,28 @@ def test_dissipation_is_fitted_on_loops_into_the_erased_sample():
     assert "P1 loops, 3 cycles" in c.measured
     c = claim([0, 1])        # no compression before the P2: two fresh depths, P2 stands in
     assert "P2, 3 cycles" in c.measured and c.status == "fails"
+
+
+def test_console_summary_fits_80_columns_and_lists_the_claims(tmp_path):
+    """``spongemem run`` prints a cycle table that fits an 80-column terminal without
+    truncating a value, and a line of which claims hold (here the block chain's 1, 2, 9;
+    this run has no frictionless cycles for claim 3)."""
+    import os
+    import subprocess
+    import sys
+
+    p2 = '[[steps]]\ntype = "p2"\nI_c = [0.5e-3, 1e-3, 1.5e-3]\n'
+    p = tmp_path / "chain.toml"
+    p.write_text('[model]\nkind = "chain"\nstep = 2e-5\n'
+                 '[model.params]\nk = 5.0\nk_c = 60.0\nmu = 0.5\nf_plate = 0.0\nbeta = 1.0\n'
+                 'k_e = 2.0\n[[steps]]\ntype = "compress"\ngamma = 0.05\n' + p2
+                 + '[[steps]]\ntype = "release"\n[[steps]]\ntype = "compress"\ngamma = 0.6\n'
+                 + p2)
+    r = subprocess.run([sys.executable, "-m", "spongemem.cli", "run", str(p), "--out",
+                        str(tmp_path / "out")], capture_output=True, text=True,
+                       env={**os.environ, "COLUMNS": "80"})
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert max(len(s) for s in lines) <= 80 and "…" not in r.stdout
+    claims = next(s for s in lines if s.startswith("paper's claims:"))
+    assert claims.startswith("paper's claims: holds 1, 2, 9")

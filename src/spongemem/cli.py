@@ -98,19 +98,35 @@ def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
     run = load_run(out)
     figs = plot_run(run)
     rep = write_report(run, figs, extra, appendix)
-    # the console gets the columns that decide the paper's claims; report.md has them all
+    # the console gets the columns that decide the paper's claims, narrow enough for 80
+    # columns; report.md has them all
+    from rich import box
+
+    from spongemem.analysis.claims import evaluate
+    short = {"cycle": "#", "protocol": "prot.", "I_d surface (mm)": "I_d (mm)"}
     keep = [HEADER.index(h) for h in ("cycle", "protocol", "gamma", "mu", "I_c (mm)",
-                                       "I_d force (mm)", "I_d surface (mm)", "I_d/I_c", "dE (nJ)",
-                                       "D (mm)", "F_max (mN)")]
-    t = Table(title=f"cycles ({out})")
+                                       "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)",
+                                       "F_max (mN)")]
+    # no padding: the box's blank separators are the gaps between columns
+    t = Table(title=f"cycles ({out})", box=box.SIMPLE_HEAD, padding=(0, 0))
     for q in keep:
-        t.add_column(HEADER[q].replace(" (", "\n("), justify="right")
+        t.add_column(short.get(HEADER[q], HEADER[q]).replace(" (", "\n("), justify="right",
+                     no_wrap=True)
     for row in cycle_table(run):
         t.add_row(*[row[q] for q in keep])
     con.print(t)
     comp = run["summary"]["compression"]
-    con.print(f"compression: gamma_c = {comp['gamma_c']}, plateau = {comp['plateau_stress']} Pa, "
-              f"densification = {comp['densification_gamma']}")
+
+    def g(v, unit=""):
+        return "-" if v is None else f"{v:.3g}{unit}"
+    con.print(f"compression: gamma_c = {g(comp['gamma_c'])}, plateau = "
+              f"{g(comp['plateau_stress'], ' Pa')}, densification = "
+              f"{g(comp['densification_gamma'])}")
+    by = {}
+    for c in evaluate(run):
+        by.setdefault(c.status, []).append(str(c.number))
+    con.print("paper's claims: " + "; ".join(f"{k} {', '.join(v)}" for k, v in by.items()
+                                             if v) + " (report: the evidence)")
     con.print(f"report: {rep}")
     return run
 

@@ -2,6 +2,8 @@
 observables, the erase checks and the figures."""
 from __future__ import annotations
 
+import math
+
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +27,22 @@ def cycle_table(run) -> list[list[str]]:
                      f"{cyc['gamma'][c]:.3f}", f"{cyc['mu'][c]:g}", _mm(Ic),
                      _mm(float(cyc["I_d_force"][c])), _mm(Ids),
                      _g(Ids / Ic if Ic > 0 else None, "{:.3f}"),
-                     _g(float(cyc["dissipated_energy"][c]) * 1e9, "{:.4g}"), _mm(float(cyc["D"][c])),
-                     _g(float(cyc["F_max"][c]) * 1e3, "{:.4g}"), _g(float(cyc["F_min"][c]) * 1e3, "{:.4g}")])
+                     _sig(float(cyc["dissipated_energy"][c]) * 1e9), _mm(float(cyc["D"][c])),
+                     _sig(float(cyc["F_max"][c]) * 1e3), _sig(float(cyc["F_min"][c]) * 1e3)])
     return rows
+
+
+def _sig(v, n: int = 4) -> str:
+    """``v`` to ``n`` significant digits in fixed point (12650, 933.7, 0.04166; no exponent
+    between 1e-4 and 1e9), '-' where it is missing."""
+    if v is None or not math.isfinite(v):
+        return "-"
+    if v == 0:
+        return "0"
+    e = math.floor(math.log10(abs(v)))
+    if not -4 <= e < 9:
+        return f"{v:.{n - 1}e}"
+    return f"{v:.{max(0, n - 1 - e)}f}"
 
 
 HEADER = ["cycle", "protocol", "indenter", "gamma", "mu", "I_c (mm)", "I_d force (mm)",
