@@ -63,14 +63,16 @@ def test_determinism():
     np.testing.assert_array_equal(a.hist_pl, b.hist_pl)
 
 
-def _bent_rod_probe(turn):
+def _bent_rod_probe(turn, tip0=None):
     """A two-segment rod (segments of length h) bent by ``turn`` (rad) at node 1 and a
     one-segment probe rod (nodes 3, 4) of length h / 2 whose tip is placed near the joint,
-    pointing away from it (so that its far end stays clear of the bent rod's end caps)."""
+    pointing away from it (so that its far end stays clear of the bent rod's end caps).
+    ``tip0`` is the probe tip's pristine position (default far away)."""
     from spongemem.network import Network
     R, h = 5e-5, 2.5e-4
+    tip0 = np.array([0.0, 20 * h]) if tip0 is None else np.asarray(tip0, float)
     nodes = np.array([[-h, 0.0], [0.0, 0.0], [h * np.cos(turn), h * np.sin(turn)],
-                      [0.0, 20 * h], [0.0, 21 * h]])     # the probe starts far away
+                      tip0, tip0 + [0.0, h / 2]])
     one = lambda v: np.full(2, v)  # noqa: E731
     mat = sm.Material(E=1e6)
     net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(mat.E), one(0.3),
@@ -91,7 +93,31 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
     jumped by 1.7-2.8 x k_n r^2 / 2 where the tip's closest point on one flank reached the
     joint, and FIRE could not settle frictionless packings with tips wedged in crooks."""
     sim, R, h, scale = _bent_rod_probe(np.radians(turn_deg))
-    rng = np.random.default_rng(turn_deg)
+    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(turn_deg))
+    assert touched >= 10
+    assert worst < 1e-2
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: the contact distance of a pair that "
+                   "touched in the pristine network (near junctions) is reduced for that "
+                   "segment only, so in the crook of a bend next to it the two flanks have "
+                   "different distances and the joint term cannot cancel both: the energy "
+                   "jumps where the tip's closest point leaves a flank (found as the chatter of "
+                   "frictionless relaxations at folded junctions in the demo's control)")
+def test_rod_contact_is_conservative_where_the_flanks_have_different_rest_distances():
+    """The joint test with the probe tip's pristine position 1.5 r from the first flank's
+    middle (its contact distance there reduced to rest_frac x 1.5 r) and far from the
+    second: paths round the joint must still conserve energy."""
+    turn = np.radians(120)
+    sim, R, h, scale = _bent_rod_probe(turn, tip0=[-0.5 * 2.5e-4, 1.5 * 5e-5])
+    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(120))
+    assert touched >= 10
+    assert worst < 1e-2
+
+
+def _joint_paths(sim, R, h, scale, rng):
+    """Worst |dE - F.dx| / scale over 100 random straight paths (length r) of the probe tip
+    near the joint at the origin, and how many paths touched."""
     worst, touched = 0.0, 0
     for _ in range(100):
         p0 = rng.uniform(-2.2 * R, 2.2 * R, 2)
@@ -116,5 +142,4 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
         touched += 1
         work = -0.5 * np.sum((F[1:] + F[:-1]) * np.diff(P, axis=0), axis=(1, 2))
         worst = max(worst, float(np.max(np.abs(np.diff(E) - work))) / scale)
-    assert touched >= 10
-    assert worst < 1e-2
+    return worst, touched
