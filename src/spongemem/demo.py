@@ -192,6 +192,22 @@ changes the rounding or the path of the relaxations, so every number above is a 
 realization of the same physics than the one before the change. Every study table in this
 report was re-measured after them (the grip and localisation tables after the first).
 
+**Capped relaxations.** Most relaxations that reach `solver.max_iter` are in the frictionless
+control. Run alone (seed 1: rod-rod mu = 0, compress to 0.6, P2 to 2 and 3 l), 11 of its 14
+relaxation rounds were capped, against 2 of 12 with the plates' and floor's friction off
+too; on the capped state, switching only the plates' friction off lets it converge in 1.2 k
+evaluations. The residual sits on a few nodes next to a junction whose rods have folded
+together (nodes 135, 138 and 142 beside junction 3). A loop of radius 0.02 l round each of
+them, the other nodes held, picks up 0.9-4 x 1e-8 J of work (comparable to |F| x radius) in
+one step: the frictionless contact energy jumps there. The cause is the rest-distance rule:
+a node-segment pair that touches in the pristine network (next to a junction) gets a
+reduced contact distance for that segment only, so in the crook of a bend beside it the two
+flanks have different distances and the joint term cannot cancel both
+(`tests/test_energy.py`, strict xfail: 0.13 k_n r^2/2 against 3.5e-5 with equal distances).
+Plate friction only holds the cluster where the jump is. A fix needs the contact distance
+to vary continuously along a rod (for instance interpolated between per-node values), with
+its gradient in the force; not done yet.
+
 ### Localisation (claim 7)
 
 On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the demo's punch
