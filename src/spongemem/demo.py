@@ -195,8 +195,8 @@ report was re-measured after them (the grip and localisation tables after the fi
 **Capped relaxations.** Most relaxations that reach `solver.max_iter` are in the frictionless
 control. Run alone (seed 1: rod-rod mu = 0, compress to 0.6, P2 to 2 and 3 l), 11 of its 14
 relaxation rounds were capped, against 2 of 12 with the plates' and floor's friction off
-too; on the capped state, switching only the plates' friction off lets it converge in 1.2 k
-evaluations. The residual sits on a few nodes next to a junction whose rods have folded
+too; on the capped state after the compression, switching only the plates' friction off
+lets it converge in the third round of 10 k iterations (floor friction off: not in four). The residual sits on a few nodes next to a junction whose rods have folded
 together (nodes 135, 138 and 142 beside junction 3). A loop of radius 0.02 l round each of
 them, the other nodes held, picks up 0.9-4 x 1e-8 J of work (comparable to |F| x radius) in
 one step: the frictionless contact energy jumps there. The cause is the rest-distance rule:
