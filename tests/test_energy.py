@@ -1,4 +1,6 @@
 """Invariants of the explicit integrator: energy conservation and determinism."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -63,16 +65,18 @@ def test_determinism():
     np.testing.assert_array_equal(a.hist_pl, b.hist_pl)
 
 
-def _bent_rod_probe(turn, tip0=None):
+def _bent_rod_probe(turn, tip0=None, tail0=None):
     """A two-segment rod (segments of length h) bent by ``turn`` (rad) at node 1 and a
     one-segment probe rod (nodes 3, 4) of length h / 2 whose tip is placed near the joint,
     pointing away from it (so that its far end stays clear of the bent rod's end caps).
-    ``tip0`` is the probe tip's pristine position (default far away)."""
+    ``tip0`` and ``tail0`` are the probe's pristine node positions (default far away, the
+    tail h / 2 further out from the joint)."""
     from spongemem.network import Network
     R, h = 5e-5, 2.5e-4
     tip0 = np.array([0.0, 20 * h]) if tip0 is None else np.asarray(tip0, float)
+    tail0 = tip0 + 0.5 * h * tip0 / np.linalg.norm(tip0) if tail0 is None else tail0
     nodes = np.array([[-h, 0.0], [0.0, 0.0], [h * np.cos(turn), h * np.sin(turn)],
-                      tip0, tip0 + [0.0, h / 2]])
+                      tip0, tail0])
     one = lambda v: np.full(2, v)  # noqa: E731
     mat = sm.Material(E=1e6)
     net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(mat.E), one(0.3),
@@ -98,29 +102,34 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
     assert worst < 1e-2
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the contact distance of a pair that "
-                   "touched in the pristine network (near junctions) is reduced for that "
-                   "segment only, so in the crook of a bend next to it the two flanks have "
-                   "different distances and the joint term cannot cancel both: the energy "
-                   "jumps where the tip's closest point leaves a flank (found as the chatter of "
-                   "frictionless relaxations at folded junctions in the demo's control)")
-def test_rod_contact_is_conservative_where_the_flanks_have_different_rest_distances():
-    """The joint test with the probe tip's pristine position 1.5 r from the first flank's
-    middle (its contact distance there reduced to rest_frac x 1.5 r) and far from the
-    second: paths round the joint must still conserve energy."""
-    turn = np.radians(120)
-    sim, R, h, scale = _bent_rod_probe(turn, tip0=[-0.5 * 2.5e-4, 1.5 * 5e-5])
-    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(120))
+def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_distances():
+    """The joint test at a 30 degree bend whose first flank's contact distance with the probe
+    tip is cut by the rest rule (the tip's pristine position 1.5 r below that flank's middle:
+    rest_frac x 1.5 r = 1.35 r) and whose second flank's is not (2 r). The distance is
+    interpolated along each segment between per-node values, so the flanks agree at the
+    joint and its term cancels both. Paths start where the tip's closest point on the second
+    flank leaves it for the joint (the crook's edge, 120 degrees), 1.1-2 r from the joint;
+    with a distance per segment the energy jumped there by 0.50 x k_n r^2/2 (now 6.5e-4)."""
+    R = 5e-5
+    turn = np.radians(30)
+    sim, R, h, scale = _bent_rod_probe(turn, tip0=[-3 * R, -1.5 * R], tail0=[-3 * R, -4 * R])
+    nl = sim.neighbors
+    assert np.allclose(nl.dc, [1.35 * R])      # the tip's pair is the only one cut
+    edge = np.array([np.cos(turn + 0.5 * np.pi), np.sin(turn + 0.5 * np.pi)])
+    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(30),
+                                  start=lambda rng: edge * rng.uniform(1.1, 2.0) * R
+                                  + rng.normal(0.0, 0.3, 2) * R)
     assert touched >= 10
     assert worst < 1e-2
 
 
-def _joint_paths(sim, R, h, scale, rng):
+def _joint_paths(sim, R, h, scale, rng, start=None):
     """Worst |dE - F.dx| / scale over 100 random straight paths (length r) of the probe tip
-    near the joint at the origin, and how many paths touched."""
+    (its tail h / 2 further out) near the joint at the origin, starting at ``start(rng)``
+    (default anywhere within 2.2 r), and how many paths touched."""
     worst, touched = 0.0, 0
     for _ in range(100):
-        p0 = rng.uniform(-2.2 * R, 2.2 * R, 2)
+        p0 = rng.uniform(-2.2 * R, 2.2 * R, 2) if start is None else start(rng)
         d = rng.normal(size=2)
         d *= R / np.linalg.norm(d)
         E, F, P, deep = [], [], [], False
@@ -143,3 +152,19 @@ def _joint_paths(sim, R, h, scale, rng):
         work = -0.5 * np.sum((F[1:] + F[:-1]) * np.diff(P, axis=0), axis=(1, 2))
         worst = max(worst, float(np.max(np.abs(np.diff(E) - work))) / scale)
     return worst, touched
+
+
+def test_kernel_cache_follows_every_engine_source(tmp_path):
+    """Compiled kernels are cached per version of all engine sources: numba itself checks
+    only a function's own file, and _chunk (kernels.py) runs the contact code of contact.py,
+    so an edit of contact.py alone must move the cache (it did not, and a stale contact law
+    ran after an edit)."""
+    import shutil
+    from spongemem.engine import jit
+
+    src = tmp_path / "engine"
+    shutil.copytree(Path(jit.__file__).parent, src, ignore=shutil.ignore_patterns("__pycache__"))
+    before = jit.cache_dir(src)
+    assert before == jit.cache_dir(src)
+    (src / "contact.py").write_text((src / "contact.py").read_text() + "\n# edited\n")
+    assert jit.cache_dir(src) != before

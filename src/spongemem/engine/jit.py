@@ -12,13 +12,54 @@ IEEE evaluation by rounding only.
 """
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+import tempfile
+
+import numba
 from numba import njit
 
 FASTMATH = frozenset({"contract", "arcp", "nsz", "reassoc"})
 
 
+def cache_dir(src: Path = Path(__file__).parent) -> str:
+    """Where the compiled kernels are cached: one folder per version of the engine's sources.
+
+    numba checks only the file a function is defined in, so a kernel that inlines or calls
+    code from another engine module (``_chunk`` runs the contact code) would keep the old
+    machine code after that module changed. Keyed by a hash of every engine source, a
+    change anywhere recompiles everything. Under ``$NUMBA_CACHE_DIR`` if set, else the
+    user's cache folder (a temporary one if that is not writable)."""
+    h = hashlib.sha1()
+    for p in sorted(Path(src).glob("*.py")):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(home, "spongemem", "numba")
+    out = os.path.join(base, h.hexdigest()[:16])
+    try:
+        os.makedirs(out, exist_ok=True)
+        if not os.access(out, os.W_OK):
+            raise OSError(out)
+    except OSError:
+        out = os.path.join(tempfile.gettempdir(), "spongemem-numba", h.hexdigest()[:16])
+    return out
+
+
+CACHE_DIR = cache_dir()
+
+
 def kernel(fn=None, **options):
-    """``numba.njit`` with the engine's options (cached, numpy error model, fastmath);
-    ``options`` are passed on (``parallel=True``, ``inline="always"``)."""
+    """``numba.njit`` with the engine's options (cached in :data:`CACHE_DIR`, numpy error
+    model, fastmath); ``options`` are passed on (``parallel=True``, ``inline="always"``)."""
+    if fn is None:
+        return lambda f: kernel(f, **options)
     opts = {"cache": True, "error_model": "numpy", "fastmath": set(FASTMATH), **options}
-    return njit(**opts) if fn is None else njit(**opts)(fn)
+    # numba takes the cache folder when the dispatcher is made; set it for ours only
+    saved = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = CACHE_DIR
+    try:
+        return njit(**opts)(fn)
+    finally:
+        numba.config.CACHE_DIR = saved
