@@ -102,14 +102,20 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
     assert worst < 1e-2
 
 
+@pytest.mark.xfail(strict=True, reason="known defect: one contact distance per node-segment "
+                   "pair, so where the rest rule cut one flank's the joint term cannot cancel "
+                   "both (0.50 x k_n r^2/2 here). Interpolating the distance along the rod "
+                   "fixed this and the chatter it causes, but let a seed-2 demo run trip the "
+                   "pass-through guard; reverted (see the report's note)")
 def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_distances():
     """The joint test at a 30 degree bend whose first flank's contact distance with the probe
     tip is cut by the rest rule (the tip's pristine position 1.5 r below that flank's middle:
-    rest_frac x 1.5 r = 1.35 r) and whose second flank's is not (2 r). The distance is
-    interpolated along each segment between per-node values, so the flanks agree at the
-    joint and its term cancels both. Paths start where the tip's closest point on the second
-    flank leaves it for the joint (the crook's edge, 120 degrees), 1.1-2 r from the joint;
-    with a distance per segment the energy jumped there by 0.50 x k_n r^2/2 (now 6.5e-4)."""
+    rest_frac x 1.5 r = 1.35 r) and whose second flank's is not (2 r). It needs the distance
+    interpolated along each segment between per-node values, so that the flanks agree at the
+    joint and its term cancels both (that fix gave 6.5e-4). Paths start where the tip's
+    closest point on the second flank leaves it for the joint (the crook's edge, 120
+    degrees), 1.1-2 r from the joint; with a distance per segment the energy jumps there by
+    0.50 x k_n r^2/2."""
     R = 5e-5
     turn = np.radians(30)
     sim, R, h, scale = _bent_rod_probe(turn, tip0=[-3 * R, -1.5 * R], tail0=[-3 * R, -4 * R])
@@ -119,6 +125,23 @@ def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_dist
     worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(30),
                                   start=lambda rng: edge * rng.uniform(1.1, 2.0) * R
                                   + rng.normal(0.0, 0.3, 2) * R)
+    assert touched >= 10
+    assert worst < 1e-2
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: a node-node touch is handed between "
+                   "the two nodes' rows, whose contact distances differ when one of the pairs "
+                   "was cut by the rest rule (the tip's 1.35 r at the joint against the "
+                   "joint's 2 r to the probe): with the crook jump of the test above, the energy "
+                   "jumps by 0.5-0.7 k_n r^2/2 round the joint")
+@pytest.mark.parametrize("turn_deg", [30, 120])
+def test_rod_contact_is_conservative_round_a_joint_next_to_a_rest_cut_pair(turn_deg):
+    """Paths anywhere round the joint (convex side included) with the probe tip's pair with
+    the first flank cut by the rest rule."""
+    R = 5e-5
+    sim, R, h, scale = _bent_rod_probe(np.radians(turn_deg), tip0=[-3 * R, -1.5 * R],
+                                       tail0=[-3 * R, -4 * R])
+    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(turn_deg))
     assert touched >= 10
     assert worst < 1e-2
 

@@ -204,9 +204,14 @@ a node-segment pair that touches in the pristine network (next to a junction) ge
 reduced contact distance for that segment only, so in the crook of a bend beside it the two
 flanks have different distances and the joint term cannot cancel both
 (`tests/test_energy.py`, strict xfail: 0.13 k_n r^2/2 against 3.5e-5 with equal distances).
-Plate friction only holds the cluster where the jump is. A fix needs the contact distance
-to vary continuously along a rod (for instance interpolated between per-node values), with
-its gradient in the force; not done yet.
+Plate friction only holds the cluster where the jump is. A fix was tried: per-entry
+distances at the segment's two nodes (the smaller of its own and its rod-neighbour's
+there), interpolated along the segment, with the force of the distance's gradient. It made
+the crook conservative (6.5e-4 against 0.50 k_n r^2/2) and the control converge (0 of 11
+rounds capped, 4.5 k evaluations against 111 k), but the interpolated distances are shorter
+along segments next to a cut pair, and the seed-2 demo then tripped the pass-through guard
+in an indentation; reverted. The node-node hand-over next to a cut pair also needs the two
+nodes' distances to agree (second strict xfail).
 
 ### Localisation (claim 7)
 

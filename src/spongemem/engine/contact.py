@@ -7,7 +7,7 @@ import math
 
 from spongemem.engine.geometry import point_rect, point_seg_offset, point_seg_param
 from spongemem.engine.jit import kernel
-from spongemem.engine.neighbors import NB_D0, NB_D1, NB_GN, NB_GT, NB_KN
+from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
 
 # layout of the per-chunk statistics row
 E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK, N_SLIDE, \
@@ -62,14 +62,10 @@ def _add_at(fb, a, b, s, fx, fy):
 
 
 @kernel(inline="always")
-def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, d0, d1, gfrac,
-              hist_xi, hist_st, fb, st, dt, rmin):
+def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, gfrac, hist_xi,
+              hist_st, fb, st, dt, rmin):
     """One node-segment contact (node n of segment i_n against segment c-d = j_s, closest at
-    parameter t), list entry e with stiffnesses kn, kt (N/m) and dashpots gn, gt (N s/m). The
-    contact distance is d0 + t (d1 - d0) (m): where it varies along the segment, the normal
-    force also has the part -fn (d1 - d0) grad t, so that the force stays the gradient of the
-    energy."""
-    dc = d0 + t * (d1 - d0)
+    parameter t), list entry e with stiffnesses kn, kt (N/m) and dashpots gn, gt (N s/m)."""
     qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
     nx, ny = x[n, 0] - qx, x[n, 1] - qy
     dist = math.sqrt(nx * nx + ny * ny)
@@ -102,19 +98,6 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, d0, d
     fb[n, 0] += fx
     fb[n, 1] += fy
     _add_at(fb, c, d, t, -fx, -fy)
-    if d1 != d0 and 0.0 < t < 1.0:
-        # t = (x_n - x_c).(x_d - x_c) / L^2: dt/dx_n = e / L^2, dt/dx_d = (u - 2 t e) / L^2
-        ex, ey = x[d, 0] - x[c, 0], x[d, 1] - x[c, 1]
-        ux, uy = x[n, 0] - x[c, 0], x[n, 1] - x[c, 1]
-        w = -fn * (d1 - d0) / (ex * ex + ey * ey)
-        gnx, gny = w * ex, w * ey
-        gdx, gdy = w * (ux - 2.0 * t * ex), w * (uy - 2.0 * t * ey)
-        fb[n, 0] += gnx
-        fb[n, 1] += gny
-        fb[d, 0] += gdx
-        fb[d, 1] += gdy
-        fb[c, 0] -= gnx + gdx
-        fb[c, 1] -= gny + gdy
     st[E_CN] += en
     st[E_CT] += et
     st[D_FRIC] += dfr
@@ -204,17 +187,15 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
                 if q + 1 < f and t < 1.0 and t_next > 0.0:
-                    # the joint's distance: the flanks' distances meet there (NB_D1 of q
-                    # is NB_D0 of q + 1)
-                    _concave_corner(x, n, d, nb_p[q, NB_D1], nb_p[q, NB_KN], fb, st)
+                    _concave_corner(x, n, d, min(nb_p[q, NB_DC], nb_p[q + 1, NB_DC]),
+                                    nb_p[q, NB_KN], fb, st)
                 if t <= 0.0 and q > e:
                     active = False          # the corner at c belongs to the segment before
                 elif t >= 1.0 and q + 1 < f:
                     active = t_next <= 0.0  # convex corner at d: counted here
                 else:
                     active = True
-                # contact distance at the closest point (varies along the segment)
-                dcq = nb_p[q, NB_D0] + t * (nb_p[q, NB_D1] - nb_p[q, NB_D0])
+                dcq = nb_p[q, NB_DC]
                 if active:
                     dx = xn - x[c, 0] - t * (x[d, 0] - x[c, 0])
                     dy = yn - x[c, 1] - t * (x[d, 1] - x[c, 1])
@@ -255,8 +236,8 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
                     hist_st[q + 1] = 0
                 kn = nb_p[q, NB_KN]
                 _node_seg(x, xp, v, n, c, d, t, q, i, j, kn, ktr * kn, nb_p[q, NB_GN],
-                          nb_p[q, NB_GT], mus, muk, nb_p[q, NB_D0], nb_p[q, NB_D1], gfrac,
-                          hist_xi, hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
+                          nb_p[q, NB_GT], mus, muk, dcq, gfrac, hist_xi, hist_st, fb, st, dt,
+                          min(seg_r[i], seg_r[j]))
             e = f
 
 

@@ -23,7 +23,7 @@ from spongemem.engine.geometry import point_seg_offset
 from spongemem.engine.jit import kernel
 
 # columns of the per-entry constants
-NB_DC, NB_KN, NB_GN, NB_GT, NB_D0, NB_D1 = range(6)
+NB_DC, NB_KN, NB_GN, NB_GT = range(4)
 
 
 @kernel()
@@ -156,35 +156,6 @@ def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl
 
 
 @kernel(parallel=True)
-def _end_distances(ptr, nb_j, nb_p, x0, mid0, hl0, seg, seg_r, seg_rod, seg_next, owner,
-                   rest_frac):
-    """Contact distances of each entry's node at the two nodes of its segment: at a node, the
-    smaller of the distances of the segment and of its rod-neighbour there. Interpolated
-    along the segment, they make the contact distance continuous along a rod, so that where
-    one segment's distance is cut by the rest rule (pairs touching in the pristine network)
-    the crook of the bend beside it still conserves energy. Never above the entry's own
-    distance, so the pristine network stays free of overlaps."""
-    for n in prange(ptr.shape[0] - 1):
-        i = owner[n]
-        for e in range(ptr[n], ptr[n + 1]):
-            j = nb_j[e]
-            dc = nb_p[e, NB_DC]
-            d0, d1 = dc, dc
-            prev = j - 1 if j > 0 and seg_next[j - 1] == j else -1
-            if prev >= 0:
-                dp = _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, prev, rest_frac)
-                if dp > 0.0:
-                    d0 = min(d0, dp)
-            nxt = seg_next[j]
-            if nxt >= 0:
-                dn = _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, nxt, rest_frac)
-                if dn > 0.0:
-                    d1 = min(d1, dn)
-            nb_p[e, NB_D0] = d0
-            nb_p[e, NB_D1] = d1
-
-
-@kernel(parallel=True)
 def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
     for n in prange(ptr.shape[0] - 1):
         i = owner[n]
@@ -246,13 +217,7 @@ class NeighborList:
         N = x0.shape[0]
         self.ptr = np.zeros(N + 1, np.int64)
         self.j = np.zeros(0, np.int64)
-        # contact distance (m), k_n (N/m), g_n, g_t (N s/m), contact distances at the
-        # segment's two nodes (m; see _end_distances)
-        self.p = np.zeros((0, 6))
-        S = seg.shape[0]
-        self.seg_next = -np.ones(S, np.int64)
-        same = (seg_rod[1:] == seg_rod[:-1]) & (seg[1:, 0] == seg[:-1, 1])
-        self.seg_next[:-1][same] = np.arange(1, S)[same]
+        self.p = np.zeros((0, 4))        # contact distance (m), k_n (N/m), g_n, g_t (N s/m)
         self.xi = np.zeros(0)            # tangential spring of each entry, m
         self.st = np.zeros(0, np.int8)   # 0 open, 1 stick, 2 slide
         self.x_build = None
@@ -276,12 +241,10 @@ class NeighborList:
         _scan(*args, ptr, np.zeros(0, np.int64), np.zeros(0), False)
         ptr = np.cumsum(ptr)
         nb_j = np.empty(ptr[-1], np.int64)
-        nb_p = np.empty((ptr[-1], 6))
+        nb_p = np.empty((ptr[-1], 4))
         dc = np.empty(ptr[-1])
         _scan(*args, ptr, nb_j, dc, True)
         nb_p[:, NB_DC] = dc
-        _end_distances(ptr, nb_j, nb_p, self.x0, self.mid0, self.hl0, self.seg, self.seg_r,
-                       self.seg_rod, self.seg_next, self.owner, self.rest_frac)
         _constants(ptr, nb_j, nb_p, self.owner, self.seg_E, self.seg_m, float(self.cp[0]),
                    float(self.cp[1]), float(self.cp[2]))
         xi = np.empty(len(nb_j))
