@@ -116,11 +116,8 @@ def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_dist
     closest point on the second flank leaves it for the joint (the crook's edge, 120
     degrees), 1.1-2 r from the joint; with a distance per segment the energy jumps there by
     0.50 x k_n r^2/2."""
-    R = 5e-5
     turn = np.radians(30)
-    sim, R, h, scale = _bent_rod_probe(turn, tip0=[-3 * R, -1.5 * R], tail0=[-3 * R, -4 * R])
-    nl = sim.neighbors
-    assert np.allclose(nl.dc, [1.35 * R])      # the tip's pair is the only one cut
+    sim, R, h, scale = _cut_probe(turn)
     edge = np.array([np.cos(turn + 0.5 * np.pi), np.sin(turn + 0.5 * np.pi)])
     worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(30),
                                   start=lambda rng: edge * rng.uniform(1.1, 2.0) * R
@@ -138,12 +135,25 @@ def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_dist
 def test_rod_contact_is_conservative_round_a_joint_next_to_a_rest_cut_pair(turn_deg):
     """Paths anywhere round the joint (convex side included) with the probe tip's pair with
     the first flank cut by the rest rule."""
-    R = 5e-5
-    sim, R, h, scale = _bent_rod_probe(np.radians(turn_deg), tip0=[-3 * R, -1.5 * R],
-                                       tail0=[-3 * R, -4 * R])
+    sim, R, h, scale = _cut_probe(np.radians(turn_deg))
     worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(turn_deg))
     assert touched >= 10
     assert worst < 1e-2
+
+
+def _cut_probe(turn):
+    """The bent rod and a probe whose pristine tip sits 1.5 r below the first flank's middle
+    and whose tail points away: the tip's pair with that flank is the only one the rest rule
+    cuts (to rest_frac x 1.5 r)."""
+    R = 5e-5
+    return _bent_rod_probe(turn, tip0=[-3 * R, -1.5 * R], tail0=[-3 * R, -4 * R])
+
+
+@pytest.mark.parametrize("turn_deg", [30, 120])
+def test_the_cut_probe_has_one_cut_pair(turn_deg):
+    """The set-up of the two xfails above (so that they cannot fail for another reason)."""
+    sim, R, _, _ = _cut_probe(np.radians(turn_deg))
+    assert np.allclose(sim.neighbors.dc, [1.35 * R])
 
 
 def _joint_paths(sim, R, h, scale, rng, start=None):
