@@ -137,7 +137,8 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
          seed: int = typer.Option(1, "--seed", help="Network seed, an integer >= 0 (the "
                                   "report's seed table compares 1, 2 and 3).")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
-    release and re-compression (the erase check), and the plastic P2 again with mu = 0."""
+    release and re-compression (the erase check), plastic P1, and the plastic P2 again with
+    mu = 0."""
     from spongemem.demo import GEOMETRY_NOTE, MOTION_NOTE, demo_config
     from spongemem.studies import shipped_tables
 
