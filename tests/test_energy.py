@@ -96,10 +96,7 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
     of the two capsules) is what keeps it continuous in the crook: without it the energy
     jumped by 1.7-2.8 x k_n r^2 / 2 where the tip's closest point on one flank reached the
     joint, and FIRE could not settle frictionless packings with tips wedged in crooks."""
-    sim, R, h, scale = _bent_rod_probe(np.radians(turn_deg))
-    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(turn_deg))
-    assert touched >= 10
-    assert worst < 1e-2
+    _assert_conservative(*_bent_rod_probe(np.radians(turn_deg)), np.random.default_rng(turn_deg))
 
 
 @pytest.mark.xfail(strict=True, reason="known defect: one contact distance per node-segment "
@@ -119,11 +116,9 @@ def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_dist
     turn = np.radians(30)
     sim, R, h, scale = _cut_probe(turn)
     edge = np.array([np.cos(turn + 0.5 * np.pi), np.sin(turn + 0.5 * np.pi)])
-    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(30),
-                                  start=lambda rng: edge * rng.uniform(1.1, 2.0) * R
-                                  + rng.normal(0.0, 0.3, 2) * R)
-    assert touched >= 10
-    assert worst < 1e-2
+    _assert_conservative(sim, R, h, scale, np.random.default_rng(30),
+                         start=lambda rng: edge * rng.uniform(1.1, 2.0) * R
+                         + rng.normal(0.0, 0.3, 2) * R)
 
 
 @pytest.mark.xfail(strict=True, reason="known defect: a node-node touch is handed between "
@@ -135,10 +130,7 @@ def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_dist
 def test_rod_contact_is_conservative_round_a_joint_next_to_a_rest_cut_pair(turn_deg):
     """Paths anywhere round the joint (convex side included) with the probe tip's pair with
     the first flank cut by the rest rule."""
-    sim, R, h, scale = _cut_probe(np.radians(turn_deg))
-    worst, touched = _joint_paths(sim, R, h, scale, np.random.default_rng(turn_deg))
-    assert touched >= 10
-    assert worst < 1e-2
+    _assert_conservative(*_cut_probe(np.radians(turn_deg)), np.random.default_rng(turn_deg))
 
 
 def _cut_probe(turn):
@@ -154,6 +146,14 @@ def test_the_cut_probe_has_one_cut_pair(turn_deg):
     """The set-up of the two xfails above (so that they cannot fail for another reason)."""
     sim, R, _, _ = _cut_probe(np.radians(turn_deg))
     assert np.allclose(sim.neighbors.dc, [1.35 * R])
+
+
+def _assert_conservative(sim, R, h, scale, rng, start=None):
+    """At least 10 of the joint paths touched, and on each the energy changed by the work of
+    the contact force within 1e-2 x k_n r^2/2."""
+    worst, touched = _joint_paths(sim, R, h, scale, rng, start)
+    assert touched >= 10
+    assert worst < 1e-2
 
 
 def _joint_paths(sim, R, h, scale, rng, start=None):

@@ -91,7 +91,7 @@ def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
     from rich.table import Table
 
     from spongemem.plots.figures import plot_run
-    from spongemem.results.report import HEADER, cycle_table, write_report
+    from spongemem.results.report import HEADER, _g, cycle_table, write_report
     from spongemem.results.rundir import load_run
 
     con = con or Console()
@@ -116,12 +116,9 @@ def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
         t.add_row(*[row[q] for q in keep])
     con.print(t)
     comp = run["summary"]["compression"]
-
-    def g(v, unit=""):
-        return "-" if v is None else f"{v:.3g}{unit}"
-    con.print(f"compression: gamma_c = {g(comp['gamma_c'])}, plateau = "
-              f"{g(comp['plateau_stress'], ' Pa')}, densification = "
-              f"{g(comp['densification_gamma'])}")
+    con.print(f"compression: gamma_c = {_g(comp['gamma_c'], '{:.3g}')}, plateau = "
+              f"{_g(comp['plateau_stress'], '{:.3g} Pa')}, densification = "
+              f"{_g(comp['densification_gamma'], '{:.3g}')}")
     by = {}
     for c in evaluate(run):
         by.setdefault(c.status, []).append(str(c.number))

@@ -192,8 +192,8 @@ def _dissipation(r: _Run) -> Claim:
     # depths all plastic P2 cycles stand in, whose loops start from the previous dent
     plastic = r.state("plastic") & (r.col("I_c") > 0) & (r.col("dissipated_energy") > 0)
     fresh = plastic & (r.protocol("P1") | (r.protocol("P2") & _fresh(r)))
-    for name, sel in (("P1 loops", fresh), ("P2", plastic & r.protocol("P2"))):
-        if np.unique(np.round(r.col("I_c")[sel], 9)).size >= (3 if sel is fresh else 2):
+    for name, sel, depths in (("P1 loops", fresh, 3), ("P2", plastic & r.protocol("P2"), 2)):
+        if np.unique(np.round(r.col("I_c")[sel], 9)).size >= depths:
             break
     else:
         return Claim(6, "dissipation ~ I_c^alpha", "-", "1.6 <= alpha <= 2.4", "n/a")

@@ -146,17 +146,17 @@ def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
     if C == 1:
         # int64 chunk indices in both branches: literals and prange's unsigned index would
         # each compile _chunk (the whole contact code) once more
-        _chunk(np.int64(0), np.int64(1), x, xp, v, dt, f, stats[0], m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
-               seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
-               nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
-               ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+        _chunk(np.int64(0), np.int64(1), x, xp, v, dt, f, stats[0], m, node_r, node_E, seg,
+               seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+               hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
         return
     for c in prange(C):
         fb = f if c == 0 else fbuf[c]
-        _chunk(np.int64(c), np.int64(C), x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
-               seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
-               nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
-               ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+        _chunk(np.int64(c), np.int64(C), x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg,
+               seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+               hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
 
 
 @kernel(inline="always")

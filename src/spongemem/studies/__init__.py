@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from importlib import resources
 
+import numpy as np
+
 
 def shipped_tables() -> str:
     """The shipped study tables (Markdown), headings demoted to fit into a report."""
@@ -19,6 +21,18 @@ def shipped_tables() -> str:
         if p.is_file():
             parts.append(p.read_text().replace("# ", "### ", 1))
     return "\n\n".join(parts)
+
+
+def by_motion(rows, motions, value, status_col=4):
+    """Per motion (the rows' first cell): (name, mean, sd, holds, n) of ``value(row)`` over
+    its rows, ``holds`` counting the rows whose ``status_col`` cell is 'holds'."""
+    out = []
+    for name, _ in motions:
+        mine = [r for r in rows if r[0] == name]
+        v = [value(r) for r in mine]
+        out.append((name, float(np.mean(v)), float(np.std(v, ddof=1)),
+                    sum(r[status_col] == "holds" for r in mine), len(mine)))
+    return out
 
 
 def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer=None) -> None:

@@ -22,7 +22,7 @@ import numpy as np
 from spongemem.analysis.claims import power_law_exponent
 from spongemem.demo import PLASTIC, demo_dict, L
 from spongemem.protocol import parse_config, run_config
-from spongemem.studies import run_study
+from spongemem.studies import by_motion, run_study
 
 SEEDS = (1, 2, 3)
 MOTIONS = (("rate, I_n = 0.05", "rate"), ("quasistatic", "quasistatic"))
@@ -52,13 +52,9 @@ def _rows():
 
 
 def _footer(rows):
-    out = []
-    for name, _ in MOTIONS:
-        a = [float(r[3].split()[0]) for r in rows if r[0] == name]
-        ok = sum(r[4] == "holds" for r in rows if r[0] == name)
-        out.append(f"{name}: alpha {np.mean(a):.2f} +- {np.std(a, ddof=1):.2f} (mean +- sd over "
-                   f"seeds), 1.6 <= alpha <= 2.4 on {ok} of {len(a)}")
-    return "; ".join(out) + "."
+    return "; ".join(f"{name}: alpha {m:.2f} +- {sd:.2f} (mean +- sd over seeds), "
+                     f"1.6 <= alpha <= 2.4 on {ok} of {n}" for name, m, sd, ok, n in
+                     by_motion(rows, MOTIONS, lambda r: float(r[3].split()[0]))) + "."
 
 
 def main():

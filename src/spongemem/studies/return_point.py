@@ -17,13 +17,11 @@ from __future__ import annotations
 from pathlib import Path
 import tempfile
 
-import numpy as np
-
 from spongemem.analysis.claims import _Run, return_point_memory
 from spongemem.demo import PLASTIC, demo_dict, L
 from spongemem.protocol import parse_config, run_config
 from spongemem.results.rundir import load_run
-from spongemem.studies import run_study
+from spongemem.studies import by_motion, run_study
 
 SEEDS = (1, 2, 3)
 MOTIONS = (("rate, I_n = 0.05", "rate"), ("quasistatic", "quasistatic"))
@@ -56,13 +54,9 @@ def _rows():
 
 
 def _footer(rows):
-    out = []
-    for name, _ in MOTIONS:
-        e = [float(r[2].rstrip(" %")) for r in rows if r[0] == name]
-        ok = sum(r[4] == "holds" for r in rows if r[0] == name)
-        out.append(f"{name}: join error {np.mean(e):.0f} +- {np.std(e, ddof=1):.0f} % "
-                   f"(mean +- sd), claim 9 holds on {ok} of {len(e)} seeds")
-    return "; ".join(out) + "."
+    return "; ".join(f"{name}: join error {m:.0f} +- {sd:.0f} % (mean +- sd), claim 9 holds "
+                     f"on {ok} of {n} seeds" for name, m, sd, ok, n in
+                     by_motion(rows, MOTIONS, lambda r: float(r[2].rstrip(" %")))) + "."
 
 
 def main():
