@@ -65,12 +65,12 @@ def test_determinism():
     np.testing.assert_array_equal(a.hist_pl, b.hist_pl)
 
 
-def _bent_rod_probe(turn, tip0=None, tail0=None):
+def _bent_rod_probe(turn, tip0=None, tail0=None, rest=0.5):
     """A two-segment rod (segments of length h) bent by ``turn`` (rad) at node 1 and a
     one-segment probe rod (nodes 3, 4) of length h / 2 whose tip is placed near the joint,
     pointing away from it (so that its far end stays clear of the bent rod's end caps).
     ``tip0`` and ``tail0`` are the probe's pristine node positions (default far away, the
-    tail h / 2 further out from the joint)."""
+    tail h / 2 further out from the joint); ``rest`` is ``contact.rest_fraction``."""
     from spongemem.network import Network
     R, h = 5e-5, 2.5e-4
     tip0 = np.array([0.0, 20 * h]) if tip0 is None else np.asarray(tip0, float)
@@ -82,8 +82,8 @@ def _bent_rod_probe(turn, tip0=None, tail0=None):
     net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(mat.E), one(0.3),
                   one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
                   np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
-    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
-                     gravity=0.0)
+    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0, rest_fraction=rest), floor=None,
+                     plates=False, gravity=0.0)
     return sim, R, h, 0.5 * sim.cp[0] * mat.E * R * R
 
 
@@ -99,20 +99,14 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
     _assert_conservative(*_bent_rod_probe(np.radians(turn_deg)), np.random.default_rng(turn_deg))
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: one contact distance per node-segment "
-                   "pair, so where the rest rule cut one flank's the joint term cannot cancel "
-                   "both (0.50 x k_n r^2/2 here). Interpolating the distance along the rod "
-                   "fixed this and the chatter it causes, but let a seed-2 demo run trip the "
-                   "pass-through guard; reverted (see the report's note)")
 def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_distances():
     """The joint test at a 30 degree bend whose first flank's contact distance with the probe
-    tip is cut by the rest rule (the tip's pristine position 1.5 r below that flank's middle:
-    rest_frac x 1.5 r = 1.35 r) and whose second flank's is not (2 r). It needs the distance
-    interpolated along each segment between per-node values, so that the flanks agree at the
-    joint and its term cancels both (that fix gave 6.5e-4). Paths start where the tip's
-    closest point on the second flank leaves it for the joint (the crook's edge, 120
-    degrees), 1.1-2 r from the joint; with a distance per segment the energy jumps there by
-    0.50 x k_n r^2/2."""
+    tip is cut by the rest rule (the tip's pristine position 1.5 r below that flank's middle)
+    and whose second flank's is not (2 r). Paths start where the tip's closest point on the
+    second flank leaves it for the joint (the crook's edge), 1.1-2 r from the joint. With one
+    distance per node-segment pair the flanks disagreed at the joint and the energy jumped
+    there by 0.50 x k_n r^2/2; the distance now follows the material points
+    (:func:`~spongemem.engine.contact.rest_distance`) and is the same on both flanks there."""
     turn = np.radians(30)
     sim, R, h, scale = _cut_probe(turn)
     edge = np.array([np.cos(turn + 0.5 * np.pi), np.sin(turn + 0.5 * np.pi)])
@@ -121,31 +115,44 @@ def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_dist
                          + rng.normal(0.0, 0.3, 2) * R)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: a node-node touch is handed between "
-                   "the two nodes' rows, whose contact distances differ when one of the pairs "
-                   "was cut by the rest rule (the tip's 1.35 r at the joint against the "
-                   "joint's 2 r to the probe): with the crook jump of the test above, the energy "
-                   "jumps by 0.5-0.7 k_n r^2/2 round the joint")
 @pytest.mark.parametrize("turn_deg", [30, 120])
 def test_rod_contact_is_conservative_round_a_joint_next_to_a_rest_cut_pair(turn_deg):
-    """Paths anywhere round the joint (convex side included) with the probe tip's pair with
-    the first flank cut by the rest rule."""
+    """Paths anywhere round the joint (convex side included) with the probe tip's distance to
+    the first flank cut by the rest rule. A node-node touch handed to one of its two nodes
+    jumped here by 0.5-0.7 x k_n r^2/2 where the probe's tail left the end of the bent rod's
+    segment for its end node while that node still touched the probe between nodes; every
+    node now counts its own touches."""
     _assert_conservative(*_cut_probe(np.radians(turn_deg)), np.random.default_rng(turn_deg))
 
 
 def _cut_probe(turn):
     """The bent rod and a probe whose pristine tip sits 1.5 r below the first flank's middle
-    and whose tail points away: the tip's pair with that flank is the only one the rest rule
-    cuts (to rest_frac x 1.5 r)."""
+    and whose tail points away: with rest_fraction = 0.9 the tip's pair with that flank is
+    the only one the rest rule cuts."""
     R = 5e-5
-    return _bent_rod_probe(turn, tip0=[-3 * R, -1.5 * R], tail0=[-3 * R, -4 * R])
+    return _bent_rod_probe(turn, tip0=[-3 * R, -1.5 * R], tail0=[-3 * R, -4 * R], rest=0.9)
 
 
 @pytest.mark.parametrize("turn_deg", [30, 120])
 def test_the_cut_probe_has_one_cut_pair(turn_deg):
-    """The set-up of the two xfails above (so that they cannot fail for another reason)."""
+    """The set-up of the two tests above: of all node-segment pairs only the tip's with the
+    first flank has a contact distance below the sum of the radii (2 r) anywhere along the
+    segment, and there it follows rest_fraction x the pristine distance (1.5 r at the middle)."""
+    from spongemem.engine.contact import rest_distance
     sim, R, _, _ = _cut_probe(np.radians(turn_deg))
-    assert np.allclose(sim.neighbors.dc, [1.35 * R])
+    rest = sim.contact.rest_fraction
+    seg, x0 = sim.model.seg, sim.neighbors.x0
+    cut = []
+    for n in range(len(x0)):
+        for j in range(len(seg)):
+            c, d = seg[j]
+            if n in (c, d) or sim.model.seg_rod[j] == sim.model.seg_rod[sim.model.owner[n]]:
+                continue
+            lo = min(rest_distance(x0, n, c, d, t, 2 * R, rest)[0] for t in np.linspace(0, 1, 41))
+            if lo < 2 * R * (1 - 1e-12):
+                cut.append((n, j))
+    assert cut == [(3, 0)], cut
+    assert rest_distance(x0, 3, 0, 1, 0.4, 2 * R, rest)[0] == pytest.approx(rest * 1.5 * R)
 
 
 def _assert_conservative(sim, R, h, scale, rng, start=None):

@@ -39,6 +39,14 @@ class Contact:
     guard : float
         The pass-through guard fires when two centrelines come closer than this fraction of
         their contact distance.
+    rest_fraction : float
+        Two rods' material points repel closer than the smaller of the sum of the radii and
+        this fraction of their pristine distance (see
+        :func:`~spongemem.engine.contact.rest_distance`), so the network starts stress-free.
+        Material that overlaps in the pristine network is the fused crotch of a junction, whose
+        stiffness is the junction's bending spring: contact there is a backstop against
+        folding through, not a second junction stiffness. The default 0.5: the crotch folded
+        to half its width.
     """
 
     mu: float = 0.5
@@ -47,6 +55,7 @@ class Contact:
     tangential: float = 0.5
     damping: float = 0.1
     guard: float = 0.3
+    rest_fraction: float = 0.5
 
     def __post_init__(self):
         self.mu, self.mu_k = _mu(self.mu, self.mu_k, "contact")
@@ -54,6 +63,8 @@ class Contact:
         require(0 < self.tangential <= 2, "contact.tangential", f"must be in (0, 2], got {self.tangential}")
         require(0 <= self.damping <= 2, "contact.damping", f"must be in [0, 2], got {self.damping}")
         require(0 < self.guard < 1, "contact.guard", f"must be in (0, 1), got {self.guard}")
+        require(0 < self.rest_fraction < 1, "contact.rest_fraction",
+                f"must be in (0, 1), got {self.rest_fraction}")
 
 
 @dataclass

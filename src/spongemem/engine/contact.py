@@ -14,7 +14,43 @@ E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK,
     GUARD_I, GUARD_J, MIN_DRATIO, BODY0 = range(15)
 
 # contact parameter vector
-CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD = range(6)
+CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD, CP_REST = range(7)
+
+
+@kernel(inline="always")
+def _smin(a, b, w):
+    """C1 minimum of a and b, blended over |a - b| < w: (value, d/da, d/db)."""
+    h = w - abs(a - b)
+    if h <= 0.0:
+        return (a, 1.0, 0.0) if a < b else (b, 0.0, 1.0)
+    s = h / (2.0 * w)
+    if a < b:
+        return a - h * h / (4.0 * w), 1.0 - s, s
+    return b - h * h / (4.0 * w), s, 1.0 - s
+
+
+@kernel(inline="always")
+def rest_distance(x0, n, c, d, t, cap, rest):
+    """Contact distance (m) of node n against the point at parameter t of segment c-d, and its
+    derivative in t: the smaller of ``cap`` (the sum of the radii) and ``rest`` times the two
+    material points' pristine distance d0, in a C1 blend over 10 % of ``cap``.
+
+    Rods that overlap in the pristine network (d0 < cap, the fused material of a junction,
+    whose stiffness is the junction's bending spring) thus repel only once folded to
+    ``rest`` of their pristine distance, a backstop against passing through each other, and
+    the network starts stress-free. A function of the two material points only: continuous
+    along a rod and the same seen from either rod, so the contact energy has no jumps where a
+    contact moves between segments or is handed between nodes."""
+    bx, by = x0[d, 0] - x0[c, 0], x0[d, 1] - x0[c, 1]
+    ax, ay = x0[n, 0] - x0[c, 0] - t * bx, x0[n, 1] - x0[c, 1] - t * by
+    d0 = math.sqrt(ax * ax + ay * ay)
+    w = 0.1 * cap
+    if rest * d0 >= cap + w:
+        return cap, 0.0
+    if d0 == 0.0:
+        return 0.0, 0.0
+    dc, _, sb = _smin(cap, rest * d0, w)
+    return dc, -sb * rest * (ax * bx + ay * by) / d0
 
 
 @kernel(inline="always")
@@ -62,10 +98,11 @@ def _add_at(fb, a, b, s, fx, fy):
 
 
 @kernel(inline="always")
-def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, gfrac, hist_xi,
-              hist_st, fb, st, dt, rmin):
+def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, dcdt, gfrac,
+              hist_xi, hist_st, fb, st, dt, rmin):
     """One node-segment contact (node n of segment i_n against segment c-d = j_s, closest at
-    parameter t), list entry e with stiffnesses kn, kt (N/m) and dashpots gn, gt (N s/m)."""
+    parameter t), list entry e with stiffnesses kn, kt (N/m), dashpots gn, gt (N s/m) and
+    contact distance dc (m) that changes along the segment as dcdt (m per unit t)."""
     qx, qy = x[c, 0] + t * (x[d, 0] - x[c, 0]), x[c, 1] + t * (x[d, 1] - x[c, 1])
     nx, ny = x[n, 0] - qx, x[n, 1] - qy
     dist = math.sqrt(nx * nx + ny * ny)
@@ -98,6 +135,18 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, g
     fb[n, 0] += fx
     fb[n, 1] += fy
     _add_at(fb, c, d, t, -fx, -fy)
+    if dcdt != 0.0 and 0.0 < t < 1.0:
+        # the distance follows the contact point: -fn dc'(t) grad t (sums to zero, no torque)
+        ex, ey = x[d, 0] - x[c, 0], x[d, 1] - x[c, 1]
+        wx, wy = x[n, 0] - x[c, 0], x[n, 1] - x[c, 1]
+        g = -fn * dcdt / (ex * ex + ey * ey)
+        fb[n, 0] += g * ex
+        fb[n, 1] += g * ey
+        gdx, gdy = g * (wx - 2.0 * t * ex), g * (wy - 2.0 * t * ey)
+        fb[d, 0] += gdx
+        fb[d, 1] += gdy
+        fb[c, 0] -= g * ex + gdx
+        fb[c, 1] -= g * ey + gdy
     st[E_CN] += en
     st[E_CT] += et
     st[D_FRIC] += dfr
@@ -113,14 +162,17 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, g
 
 
 @kernel(inline="always")
-def _concave_corner(x, n, d, dc, kn, fb, st):
+def _concave_corner(x, x0, n, d, cap, rest, kn, fb, st):
     """Take the joint d of two segments out once where node n has an interior closest point on
     both (inclusion-exclusion of the two capsules' overlap): the energy then stays continuous,
     and C1, where n's closest point on one of them moves onto the joint. Elastic normal part
     only: the two flank contacts carry the friction and damping."""
     dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
     dist = math.sqrt(dx * dx + dy * dy)
-    if dist >= dc or dist == 0.0:
+    if dist >= cap or dist == 0.0:
+        return
+    dc = rest_distance(x0, n, d, d, 0.0, cap, rest)[0]
+    if dist >= dc:
         return
     delta = dc - dist
     fx, fy = kn * delta * dx / dist, kn * delta * dy / dist
@@ -131,19 +183,9 @@ def _concave_corner(x, n, d, dc, kn, fb, st):
     st[E_CN] -= 0.5 * kn * delta * delta
 
 
-@kernel(inline="always")
-def _other_at(i, slot, seg_next):
-    """The segment of the same rod that shares node ``seg[i, slot]`` with segment i, or -1."""
-    if slot == 1:
-        return seg_next[i]
-    if i > 0 and seg_next[i - 1] == i:
-        return i - 1
-    return -1
-
-
 @kernel()
-def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_p,
-                      hist_xi, hist_st, cp, fb, lo, hi, st, dt):
+def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, x0, hist_xi,
+                      hist_st, cp, fb, lo, hi, st, dt):
     """Rod-rod contacts of nodes lo..hi.
 
     In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
@@ -152,22 +194,24 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
     interior, and at every convex corner of the piece once (its end caps included): a node
     sliding round a corner keeps its contact, and a node in the crook of a bend touches both
     sides (taking only the closest segment of the piece flips the normal between the two there,
-    and FIRE chatters). A touch whose closest point is a node m of the piece is left to m when m
-    reaches n's rod between nodes, and is a node-node touch counted once (from the lower node
-    index) otherwise. The tangential spring moves with the contact round a corner. Where n has
-    interior closest points on both segments at a joint (the crook of a bend) the joint's overlap
-    is taken out once, so that the frictionless energy is continuous there. The hand-over of a
-    node-node touch is not continuous in every configuration: the joint test of
-    ``tests/test_energy.py`` finds jumps only with overlaps above r, far beyond what runs allow.
+    and FIRE chatters). Every node counts its own touches (the symmetric two-pass rule): a
+    touch of two nodes (corner against corner or end cap) is counted from both, and each node's
+    contact energy is continuous in the positions, so the sum is. A rule that handed a
+    node-node touch to one of the two nodes jumped by the other's overlap energy where a node's
+    closest point left a segment for the other node while that node still touched the first
+    rod between nodes (the joint tests of ``tests/test_energy.py``, and FIRE chatter in
+    frictionless packings beside junctions). The tangential spring moves with the contact
+    round a corner. Where n has interior closest points on both segments at a joint (the crook
+    of a bend) the joint's overlap is taken out once, so that the energy stays continuous there.
+    Contact distances follow the material points (:func:`rest_distance`).
     """
-    ktr, mus, muk, gfrac = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD]
+    ktr, mus, muk, gfrac, rest = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD], cp[CP_REST]
     for n in range(lo, hi):
         e = nb_ptr[n]
         e1 = nb_ptr[n + 1]
         if e == e1:
             continue
         i = owner[n]
-        other = _other_at(i, 0 if seg[i, 0] == n else 1, seg_next)
         xn, yn = x[n, 0], x[n, 1]
         while e < e1:
             r0 = seg_rod[nb_j[e]]
@@ -187,37 +231,24 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
                 if q + 1 < f and t < 1.0 and t_next > 0.0:
-                    _concave_corner(x, n, d, min(nb_p[q, NB_DC], nb_p[q + 1, NB_DC]),
-                                    nb_p[q, NB_KN], fb, st)
+                    _concave_corner(x, x0, n, d, min(nb_p[q, NB_DC], nb_p[q + 1, NB_DC]),
+                                    rest, nb_p[q, NB_KN], fb, st)
                 if t <= 0.0 and q > e:
                     active = False          # the corner at c belongs to the segment before
                 elif t >= 1.0 and q + 1 < f:
                     active = t_next <= 0.0  # convex corner at d: counted here
                 else:
                     active = True
-                dcq = nb_p[q, NB_DC]
+                cap = nb_p[q, NB_DC]
+                dcq, dcdt = cap, 0.0
                 if active:
                     dx = xn - x[c, 0] - t * (x[d, 0] - x[c, 0])
                     dy = yn - x[c, 1] - t * (x[d, 1] - x[c, 1])
-                    active = dx * dx + dy * dy < dcq * dcq
-                if active and (t <= 0.0 or t >= 1.0):
-                    # closest at a node m (a corner or an end cap): if m touches n's rod between
-                    # nodes that is m's contact; a node-node touch is counted once, from the
-                    # lower index. Both switches happen where the two overlaps agree.
-                    m = c if t <= 0.0 else d
-                    for sgm in (i, other):
-                        if sgm < 0:
-                            continue
-                        p0, p1 = seg[sgm, 0], seg[sgm, 1]
-                        tt = point_seg_param(x[m, 0], x[m, 1], x[p0, 0], x[p0, 1], x[p1, 0],
-                                             x[p1, 1])
-                        if 0.0 < tt < 1.0:
-                            ex = x[m, 0] - x[p0, 0] - tt * (x[p1, 0] - x[p0, 0])
-                            ey = x[m, 1] - x[p0, 1] - tt * (x[p1, 1] - x[p0, 1])
-                            if ex * ex + ey * ey < dcq * dcq:
-                                active = False
-                    if active and m < n:
-                        active = False
+                    d2 = dx * dx + dy * dy
+                    active = d2 < cap * cap
+                    if active:
+                        dcq, dcdt = rest_distance(x0, n, c, d, t, cap, rest)
+                        active = d2 < dcq * dcq
                 if not active:
                     if hist_st[q] != 0 and not (q + 1 < f and hist_st[q + 1] == 0
                                                 and t >= 1.0 and t_next > 0.0):
@@ -236,8 +267,8 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb
                     hist_st[q + 1] = 0
                 kn = nb_p[q, NB_KN]
                 _node_seg(x, xp, v, n, c, d, t, q, i, j, kn, ktr * kn, nb_p[q, NB_GN],
-                          nb_p[q, NB_GT], mus, muk, dcq, gfrac, hist_xi, hist_st, fb, st, dt,
-                          min(seg_r[i], seg_r[j]))
+                          nb_p[q, NB_GT], mus, muk, dcq, dcdt, gfrac, hist_xi, hist_st, fb,
+                          st, dt, min(seg_r[i], seg_r[j]))
             e = f
 
 

@@ -111,7 +111,7 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
 @kernel()
 def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
            seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
-           hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+           hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
            pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     N = x.shape[0]
     S = seg.shape[0]
@@ -126,8 +126,8 @@ def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
     nlo, nhi = (N * c) // C, (N * (c + 1)) // C
     _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
     _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
-    node_rod_contacts(x, xp, v, seg, seg_r, seg_next, seg_rod, owner, nb_ptr, nb_j, nb_p,
-                      hist_xi, hist_st, cp, fb, nlo, nhi, st, dt)
+    node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, x0, hist_xi,
+                      hist_st, cp, fb, nlo, nhi, st, dt)
     _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, nlo, nhi, st, dt)
     if ind.shape[0] > 0:
         _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
@@ -138,7 +138,7 @@ def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
 @kernel(parallel=True)
 def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
-                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Element and contact forces (N): chunk 0 into ``f``, chunk c > 0 into ``fbuf[c]``; the
     caller adds the buffers and the nodal forces (:func:`node_force`). One chunk runs serially."""
@@ -148,14 +148,14 @@ def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
         # each compile _chunk (the whole contact code) once more
         _chunk(np.int64(0), np.int64(1), x, xp, v, dt, f, stats[0], m, node_r, node_E, seg,
                seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
-               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
                hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
         return
     for c in prange(C):
         fb = f if c == 0 else fbuf[c]
         _chunk(np.int64(c), np.int64(C), x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg,
                seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
-               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
                hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
 
 
@@ -193,7 +193,7 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c,
-                   nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+                   nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl,
                    ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Total force on every node (N) into ``f`` and per-chunk statistics into ``stats``.
@@ -206,7 +206,7 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
     """
     element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
                    seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
-                   nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
+                   nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
                    ind_mu, hist_in, hst_in, hist_inn, hst_inn)
     _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta)
 

@@ -27,27 +27,6 @@ NB_DC, NB_KN, NB_GN, NB_GT = range(4)
 
 
 @kernel()
-def _dist(x, seg, i, j):
-    """Distance of segments i and j over the nodes of each not shared with the other (in 2D
-    the distance of non-crossing segments is attained at such an endpoint)."""
-    best = 1e300
-    i = np.int64(i)
-    j = np.int64(j)
-    for side in range(2):
-        p, q = (i, j) if side == 0 else (j, i)
-        c, d = seg[q, 0], seg[q, 1]
-        for k in range(2):
-            n = seg[p, k]
-            if n == c or n == d:
-                continue
-            _, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-            dd = math.sqrt(dx * dx + dy * dy)
-            if dd < best:
-                best = dd
-    return best
-
-
-@kernel()
 def _cells(x, seg, seg_r, skin):
     """Cell list of segment midpoints; a cell is wide enough that every segment a node can
     touch within the skin has its midpoint in the node's 3 x 3 block of cells."""
@@ -89,30 +68,22 @@ def _cells(x, seg, seg_r, skin):
 
 
 @kernel(inline="always")
-def _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac):
-    """Contact distance of node n (owner segment i) against segment j, or -1 if the pair is
-    never a contact candidate."""
+def _cand_dc(seg, seg_r, seg_rod, n, i, j):
+    """Largest contact distance (m) of node n (owner segment i) against segment j, or -1 if the
+    pair is never a contact candidate. Pairs that touch in the pristine network repel only
+    closer than a fraction of their pristine distance
+    (:func:`~spongemem.engine.contact.rest_distance`), never further than this."""
     c, d = seg[j, 0], seg[j, 1]
     if n == c or n == d:
         return -1.0
     if seg_rod[i] == seg_rod[j] and abs(i - j) == 1:
         return -1.0
-    dc = seg_r[i] + seg_r[j]
-    # pairs that touch in the pristine network (near junctions) repel only once they come
-    # closer than rest_frac of their pristine distance; the pristine bounding circles
-    # (mid0, hl0) rule most pairs out cheaply
-    mx, my = mid0[i, 0] - mid0[j, 0], mid0[i, 1] - mid0[j, 1]
-    lim = dc / rest_frac + hl0[i] + hl0[j]
-    if mx * mx + my * my < lim * lim:
-        d0 = _dist(x0, seg, i, j)
-        if rest_frac * d0 < dc:
-            dc = rest_frac * d0
-    return dc
+    return seg_r[i] + seg_r[j]
 
 
 @kernel(parallel=True)
-def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl, cell, lo0, lo1, nc0, nc1, start,
-          order, ptr, out_j, out_dc, fill):
+def _scan(x, seg, seg_r, seg_rod, owner, skin, mid, hl, cell, lo0, lo1, nc0, nc1, start, order,
+          ptr, out_j, out_dc, fill):
     N = x.shape[0]
     for n in prange(N):
         i = owner[n]
@@ -134,7 +105,7 @@ def _scan(x, x0, mid0, hl0, seg, seg_r, seg_rod, owner, skin, rest_frac, mid, hl
                                                      x[d, 0], x[d, 1])
                         if dx * dx + dy * dy >= rr * rr:
                             continue
-                        dc = _cand_dc(x0, mid0, hl0, seg, seg_r, seg_rod, n, i, j, rest_frac)
+                        dc = _cand_dc(seg, seg_r, seg_rod, n, i, j)
                         if dc < 0.0 or dx * dx + dy * dy >= (dc + skin) ** 2:
                             continue
                         if fill:
@@ -204,16 +175,12 @@ class NeighborList:
     cp : ndarray
         Contact parameters (see :mod:`spongemem.engine.contact`): k_n = cp[0] * E_eff (N/m),
         k_t / k_n, damping ratio.
-    rest_frac : float
-        Fraction of the pristine distance below which pairs touching in the pristine state repel.
     """
 
-    def __init__(self, seg, seg_r, seg_rod, owner, x0, skin, seg_E, seg_m, cp, rest_frac=0.9):
+    def __init__(self, seg, seg_r, seg_rod, owner, x0, skin, seg_E, seg_m, cp):
         self.seg, self.seg_r, self.seg_rod, self.owner, self.x0 = seg, seg_r, seg_rod, owner, x0
         self.seg_E, self.seg_m, self.cp = seg_E, seg_m, cp
         self.skin = float(skin)
-        self.rest_frac = float(rest_frac)
-        self.mid0, self.hl0 = _cells(x0, seg, seg_r, self.skin)[:2]
         N = x0.shape[0]
         self.ptr = np.zeros(N + 1, np.int64)
         self.j = np.zeros(0, np.int64)
@@ -226,7 +193,7 @@ class NeighborList:
 
     @property
     def dc(self) -> np.ndarray:
-        """Contact distance of each entry (m)."""
+        """Largest contact distance of each entry (m): the sum of the radii."""
         return self.p[:, NB_DC]
 
     def build(self, x, bodies=None):
@@ -236,8 +203,8 @@ class NeighborList:
         mid, hl, cell, lo0, lo1, nc0, nc1, start, order = _cells(x, self.seg, self.seg_r,
                                                                  self.skin)
         ptr = np.zeros(N + 1, np.int64)
-        args = (x, self.x0, self.mid0, self.hl0, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin,
-                self.rest_frac, mid, hl, cell, lo0, lo1, nc0, nc1, start, order)
+        args = (x, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin, mid, hl, cell, lo0,
+                lo1, nc0, nc1, start, order)
         _scan(*args, ptr, np.zeros(0, np.int64), np.zeros(0), False)
         ptr = np.cumsum(ptr)
         nb_j = np.empty(ptr[-1], np.int64)

@@ -56,6 +56,8 @@ MARGIN = 0.3
 
 @kernel(inline="always")
 def _put(rows, cols, vals, k, i, j, v):
+    if k >= rows.shape[0]:     # the capacity is an upper bound: reaching it is a bug
+        raise IndexError("stiffness_triplets: triplet buffer full")
     rows[k] = i
     cols[k] = j
     vals[k] = v
@@ -84,7 +86,10 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
     N, S, H = x.shape[0], seg.shape[0], hinge.shape[0]
     E = nb_j.shape[0]
     P, K = pl.shape[0], ind.shape[0]
-    cap = 16 * S + 36 * H + 2 * 36 * E + 2 * 4 * N * P + 2 * K * (32 * S + 4 * N) + 2 * N
+    # at most: 2 x 16 per segment (axial, and across it when taut), 36 per hinge, 2 x 36 per
+    # contact entry, 2 x 4 per node and plane, 2 x 16 per segment and slot (2) and 2 x 4 per
+    # node of each indenter; the contact part alone once left no room for taut segments
+    cap = 32 * S + 36 * H + 2 * 36 * E + 2 * 4 * N * P + 2 * K * (32 * S + 4 * N) + 2 * N
     rows = np.empty(cap, np.int64)
     cols = np.empty(cap, np.int64)
     vals = np.empty(cap)
@@ -318,7 +323,7 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
                    margin, vzero, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux,
                    fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
-                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, hist_xi, hist_st, cp,
+                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """FIRE 2.0 on the preconditioned force ``a = P^-1 f`` (m) with the forces taken at rest,
     for up to ``nmax`` iterations. ``fs`` = [dt, alpha, n_positive, dt_max, dt_min, n_min,
@@ -372,7 +377,7 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
         compute_forces(x, xp, vzero, 0.0, f, fbuf, stats, m, m_grav, gvec, fext, node_r,
                        node_E, 0.0, seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next,
                        seg_rod, deg, owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p,
-                       hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in,
+                       x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in,
                        hst_in, hist_inn, hst_inn)
         fs[13] += 1.0
         code = _book(stats, pl, ind, acc)

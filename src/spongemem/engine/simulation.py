@@ -108,7 +108,8 @@ class Simulation:
         self.precon_stalls = 0      # preconditioned relaxations that handed over to FIRE
         b = network.thickness
         c = self.contact
-        self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard])
+        self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard,
+                            c.rest_fraction])
         dt_el = stable_dt(md, self.m, c.stiffness * b, c.damping, safety, viscous=False)
         dt_kv = stable_dt(md, self.m, c.stiffness * b, c.damping, safety)
         has_kv = bool(np.any(md.seg_c > 0) or np.any(md.h_c > 0))
@@ -154,7 +155,8 @@ class Simulation:
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
         # pairs closer than contact + mass_skin weigh in the relaxation masses
         self.mass_skin = 0.2 * self.skin
-        self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, md.owner, network.nodes,
+        self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, md.owner,
+                                      np.ascontiguousarray(network.nodes, float),
                                       self.skin, md.seg_E, md.seg_m, self.cp)
         self.neighbors.build(self.x)
         self._check_rest_overlaps()
@@ -204,7 +206,7 @@ class Simulation:
                 self.damping, md.seg, md.seg_l0, md.seg_k, seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
                 md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.p,
-                nl.xi, nl.st, self.cp, pl, mu_pl, self.hist_pl, self.hst_pl, ind, mu_in,
+                nl.x0, nl.xi, nl.st, self.cp, pl, mu_pl, self.hist_pl, self.hst_pl, ind, mu_in,
                 self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
 
     def _evaluate(self, dt):
@@ -405,7 +407,8 @@ class Simulation:
         springs, capped at the new mu F_n at the next step."""
         self.contact = Contact(mu=mu, mu_k=mu_k, stiffness=self.contact.stiffness,
                                tangential=self.contact.tangential, damping=self.contact.damping,
-                               guard=self.contact.guard)
+                               guard=self.contact.guard,
+                               rest_fraction=self.contact.rest_fraction)
         self.cp[3], self.cp[4] = self.contact.mu, self.contact.mu_k
         for body in [*self._planes, *self.indenters] if bodies else []:
             body.mu, body.mu_k = self.contact.mu, self.contact.mu_k

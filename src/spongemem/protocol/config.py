@@ -65,6 +65,7 @@ class ContactConfig(_Strict):
     stiffness: Pos = 4.0
     tangential: float = Field(0.5, gt=0, le=2)
     damping: float = Field(0.1, ge=0, le=2)
+    rest_fraction: float = Field(0.5, gt=0, lt=1)
 
     @model_validator(mode="after")
     def _kinetic(self):
@@ -365,6 +366,8 @@ tau = 0.0               # Kelvin-Voigt relaxation time, s (0: elastic)
 [contact]
 mu = 0.5                # rod-rod static friction (plates, floor: plate_mu, floor_mu)
 stiffness = 4.0         # penalty k_n = stiffness * E * b
+# rest_fraction = 0.5   # rods overlapping in the pristine network (junctions) repel below this
+                        # fraction of their pristine distance
 
 [[indenters]]
 name = "indenter"

@@ -84,7 +84,8 @@ class Runner:
         cfg, c = self.cfg, self.cfg.contact
         mu = self.mu
         contact = Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
-                          stiffness=c.stiffness, tangential=c.tangential, damping=c.damping)
+                          stiffness=c.stiffness, tangential=c.tangential, damping=c.damping,
+                          rest_fraction=c.rest_fraction)
         pm = c.plate_mu if c.plate_mu is not None else mu
         fm = c.floor_mu if c.floor_mu is not None else mu
         probe = Simulation(self.net, gravity=0.0, plates=False, floor=False, contact=contact)
