@@ -91,3 +91,25 @@ def test_interrupted_run_keeps_finished_cycles(tmp_path, sig):
     assert n >= len(s["cycles"]) - 1 and n >= 1
     assert len(run["series"]["time"]) > 3
     assert np.all(np.diff(run["series"]["time"]) >= 0)
+
+
+def test_deferred_rows_keep_their_order_and_reach_the_file(tmp_path):
+    """Series rows wait in memory only until the next plain write, flush or close, and never
+    more than DEFER_ROWS of them; the file then holds every row in order."""
+    from spongemem.results import h5
+    cols = {"a": h5.Column((), ("record",), "m", "a value"),
+            "tag": h5.Column((), ("record",), "", "a label", "str")}
+    f = h5.SeriesFile(tmp_path / "s.h5", {"s": cols}, {}, {})
+    for k in range(3):
+        f.append("s", {"a": float(k), "tag": f"t{k}"}, defer=True)
+    assert f.n["s"] == 3 and f.f["s"]["a"].shape == (0,)
+    f.append("s", {"a": 3.0, "tag": "t3"})          # a plain write goes after them
+    assert list(f.f["s"]["a"][()]) == [0.0, 1.0, 2.0, 3.0]
+    for k in range(4, 4 + h5.DEFER_ROWS):
+        f.append("s", {"a": float(k), "tag": f"t{k}"}, defer=True)
+    assert f.f["s"]["a"].shape == (4 + h5.DEFER_ROWS,)   # the buffer never outgrows its cap
+    f.append("s", {"a": -1.0, "tag": "last"}, defer=True)
+    f.close()
+    got = h5.read_group(tmp_path / "s.h5", "s")
+    assert list(got["a"]) == [*range(4 + h5.DEFER_ROWS), -1.0]
+    assert got["tag"][0] == "t0" and got["tag"][-1] == "last"

@@ -90,7 +90,7 @@ class ModelRunner:
                     if first is None:
                         raise InputError(f"steps[{op.step}]", "withdraw without an indent")
                     self._drive(0.0, cycle, "unload")
-                    ser = self.writer.h5.f["series"]
+                    ser = self.writer.series()
                     last = self.writer.records
                     ob = cycle_observables(np.r_[0.0, ser["depth"][first:last, 0]],
                                            np.r_[0.0, ser["indenter_force"][first:last, 0, 1]])

@@ -359,7 +359,7 @@ class Runner:
         self._settle()
         self._snapshot(f"cycle{cyc.index}_after")
         after = self.profile()
-        ser = self.writer.h5.f["series"]
+        ser = self.writer.series()
         last = self.writer.records
         depth = ser["depth"][cyc.first:last]
         force = ser["indenter_force"][cyc.first:last, :, 1]
@@ -463,7 +463,7 @@ class Runner:
         """Compression observables of the deepest loading curve that starts from gamma = 0, a
         quasi-static one where two are as deep (a rate curve carries the drag of the moving
         sample); its first and last record go into ``self.compression_records``."""
-        ser = self.writer.h5.f["series"]
+        ser = self.writer.series()
         best, key = None, None
         for g0, a, b, qs in self.loading_curves:
             k = (round(float(np.max(ser["gamma"][a:b + 1])), 9), qs)

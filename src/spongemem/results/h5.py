@@ -1,8 +1,11 @@
 """Append-only HDF5 time series with named dimensions and SI units, safe to interrupt.
 
-Every dataset grows along its first dimension and is flushed after each append; the file is
+Every dataset grows along its first dimension and is flushed after each write; the file is
 written in SWMR mode (single writer, multiple readers), so a run killed at any point leaves
-a file that opens, with every record appended before the kill.
+a file that opens, with every record written before the kill. Rows appended with
+``defer=True`` wait in memory (at most ``DEFER_ROWS`` of them) until the next plain write,
+:meth:`SeriesFile.flush` or :meth:`SeriesFile.close`: row-wise writes cost about 6 ms a row
+in h5py, a tenth of the demo's run time.
 """
 from __future__ import annotations
 
@@ -24,6 +27,9 @@ class Column:
     unit: str
     description: str
     dtype: str = "f8"
+
+
+DEFER_ROWS = 256
 
 
 class SeriesFile:
@@ -54,7 +60,8 @@ class SeriesFile:
             d.make_scale(dim)
             scales[dim] = d
         self.groups = groups
-        self.n = {g: 0 for g in groups}
+        self.n = {g: 0 for g in groups}          # rows, deferred ones included
+        self._deferred = {g: [] for g in groups}
         for g, cols in groups.items():
             grp = self.f.create_group(g)
             for name, c in cols.items():
@@ -69,31 +76,52 @@ class SeriesFile:
                         d.dims[k].attach_scale(scales[dim])
         self.f.swmr_mode = True
 
-    def append(self, group: str, row: dict) -> None:
-        """Append one row (a value for every column of ``group``) and flush."""
-        k = self.n[group]
-        grp = self.f[group]
-        for name, c in self.groups[group].items():
-            d = grp[name]
-            d.resize(k + 1, axis=0)
-            d[k] = row[name]
-        self.n[group] = k + 1
-        self.f.flush()
+    def append(self, group: str, row: dict, defer: bool = False) -> None:
+        """Append one row (a value for every column of ``group``) and flush; with ``defer``
+        the row waits in memory (see the module docstring)."""
+        if defer:
+            self._deferred[group].append({name: np.array(row[name]) for name in self.groups[group]})
+            self.n[group] += 1
+            if len(self._deferred[group]) >= DEFER_ROWS:
+                self.flush(group)
+            return
+        self.flush(group)
+        self._write(group, {name: np.asarray(row[name])[None] for name in self.groups[group]}, 1)
 
     def extend(self, group: str, columns: dict) -> None:
         """Append many rows at once (``columns``: {name: array with the rows along axis 0},
         every column of ``group``) and flush once; far faster than row-wise :meth:`append`
         for long measured records."""
-        grp = self.f[group]
         lengths = {len(columns[name]) for name in self.groups[group]}
         if len(lengths) != 1:
             raise ValueError(f"{group}: columns of unequal length {sorted(lengths)}")
-        m = lengths.pop()
+        self.flush(group)
+        self._write(group, columns, lengths.pop())
+
+    def flush(self, group: str | None = None) -> None:
+        """Write the deferred rows of ``group`` (default: of every group)."""
+        for g in (self.groups if group is None else [group]):
+            rows = self._deferred[g]
+            if rows:
+                self._deferred[g] = []
+                self.n[g] -= len(rows)
+                self._write(g, {name: np.stack([r[name] for r in rows])
+                                for name in self.groups[g]}, len(rows))
+
+    def group(self, name: str):
+        """The h5py group ``name``, its deferred rows written first."""
+        self.flush(name)
+        return self.f[name]
+
+    def _write(self, group, columns, m):
+        grp = self.f[group]
         k = self.n[group]
-        for name in self.groups[group]:
+        for name, c in self.groups[group].items():
             d = grp[name]
             d.resize(k + m, axis=0)
-            d[k:k + m] = columns[name]
+            # h5py writes variable-length strings from objects, not from numpy's unicode
+            d[k:k + m] = np.asarray(columns[name], dtype=object) if c.dtype == "str" \
+                else columns[name]
         self.n[group] = k + m
         self.f.flush()
 
@@ -101,6 +129,7 @@ class SeriesFile:
         """Close; ``final_attrs`` are written after leaving SWMR mode (attributes cannot be
         written while readers may be attached)."""
         if self.f.id.valid:
+            self.flush()
             self.f.close()
         if final_attrs:
             with h5py.File(self.path, "a") as f:
