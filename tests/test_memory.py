@@ -1,14 +1,15 @@
 """The paper's claims on a small network (the demo shows them on the default one).
 
 Status (measured with seed 1; single runs scatter by about 0.1 I_c with rounding-level
-changes, the relaxation method and the contact rule: before the concave-joint fix of the
-rod-rod contact energy the plastic ratios were 0.41, 0.395 and the frictionless 0.033, 0.302):
-claims 1 and 2 hold (elastic I_d/I_c = 0.002, 0.002; plastic 0.326, 0.352). Claim 3 does NOT
-hold on this network and is marked strict xfail, so the suite records it and turns red the day
-it starts to hold (remove the marker then): with rod-rod mu = 0 the dent is 0.274, 0.24 of
-I_c. The punch (3 l) covers most of the compressed sample (about 4 l between the plates),
-whose plates keep mu = 0.5. On the demo's 10 x 5 network with a 4 l punch claim 3 holds
-(mu = 0: -0.10, -0.06; mu = 0.5: 0.13-0.28).
+changes, the relaxation method and the contact rule): claims 1 and 2 hold (plastic
+I_d/I_c = 0.299, 0.351 since the contact distances follow the material points; 0.326, 0.352
+before). Claim 3 does NOT hold on this network and is marked strict xfail, so the suite
+records it and turns red the day it starts to hold (remove the marker then): with rod-rod
+mu = 0 the dent is 0.333, 0.33 of I_c (0.274, 0.24 before). The punch (3 l) covers most of
+the compressed sample (about 4 l between the plates), whose plates and floor keep mu = 0.5;
+on the demo's network such dents go when the bodies' friction is switched off too (see the
+demo report's seed table). On the demo's 10 x 5 network with a 4 l punch claim 3 holds on
+seed 1 (mu = 0: 0.007, 0.003; mu = 0.5: 0.32-0.37).
 """
 import pytest
 
@@ -55,8 +56,9 @@ def test_plastic_state_keeps_the_dent(plastic):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.27 and 0.24 "
-                   "of I_c on this narrow sample (punch 3 l between plates 4 l apart)")
+@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.33 and 0.33 "
+                   "of I_c on this narrow sample (punch 3 l between plates 4 l apart; on the "
+                   "demo's network such dents are held by the plates' and floor's friction)")
 def test_friction_is_the_cause(tmp_path, plastic):
     frictionless = _ratios(tmp_path, "frictionless", 0.6, 0.0)
     for v0, v in zip(frictionless, plastic):

@@ -70,8 +70,9 @@ mu = 0.5 vs 0 (plates, floor and indenter mu = 0.5). They were measured with the
 rod-rod contact rule, which took only the closest segment of a rod: its force flipped
 direction in the crook of a bend, FIRE chattered there, and the frictionless controls kept
 spurious dents. Since the fix (every segment with an interior closest point, and convex
-corners once) the demo's frictionless control springs back (claim 3 holds on it); the table
-is kept as the record of the choice:
+corners once) the demo's frictionless control springs back on seed 1 (claim 3 holds on it),
+and the contact distances follow the material points since session 8 (below); the table is
+kept as the record of the choice:
 
 | network | indenter | mu = 0.5 | mu = 0 |
 |---|---|---|---|
@@ -100,67 +101,67 @@ relaxed to equilibrium), switched by `solver` steps. `python -m spongemem.studie
 the same steps both ways on the demo network (table below). What it and the runs behind this
 change showed:
 
-- **At a constant rate the compression carries drag.** Initial modulus 4.6e4 Pa against
-  2.7e4 Pa quasi-statically, gamma_c 0.079 against 0.164, and a plateau only 4.6x flatter
-  than the initial slope (claim 8 fails there; 8.4x quasi-statically). So the summary's
+- **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
+  2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
+  than the initial slope (claim 8 fails there; 7.0x quasi-statically). So the summary's
   compression observables and claim 8 come from a quasi-static compression when the run has
   one as deep as its deepest rate one (here the erase check's).
-- **Rate-mode re-compression is chaotic.** After a release the network is back within
-  4e-4 to 3e-3 l of the pristine one. Re-compressed at I_n = 0.05 its surface ends 0.10-0.11 l
-  (RMS) from the first compression's, and the fluctuations of the fresh loading curve
-  correlate with the first by 0.27 (rate) and 0.99 (rate compression, quasi-static
-  indentation; motion study). Quasi-statically the numbers are 0.080 l and 0.99 (demo, one
-  cycle before the release) or 0.081 l and 0.99 (study, three P2 cycles). Lower rates
-  converge slowly. These single-seed figures were measured before the concave-joint contact
-  fix, as the surface RMS between two compressions to 0.6: I_n = 0.1: 0.09 l; 0.05: 0.20 l;
-  0.02: 0.06 l; 0.01: 0.03 l; quasi-static: 0.013 l.
-- **In 2D the grip needs a rate compression, and not every one gives it.** The flat punch's
-  return force went negative only on samples compressed at I_n = 0.05: -0.36, -0.12 and 0 mN
-  in the demo over seeds 1-3 and -0.45 mN in the motion study. Indented quasi-statically,
-  the motion study's rate-compressed sample gave 0 here (-2.4 mN in an earlier realization).
-  After a quasi-static compression the return force was exactly 0 in every run: in the
-  motion study, and in earlier realizations with the punch at I_n = 0.05, 0.02 or
-  quasi-static (F_max 3.2, 2.7 and 3.7 mN, loop areas 494, 355 and 535 nJ, against 7.0 mN
-  and 2.3 uJ in the demo's first plastic cycle now). So the grip, and most of the stiffness
-  of the plastic loops, belong to the packing that a rate compression leaves. Presumably the
-  drag of the moving sample compacts it from the plates inward; this was not tested. A
+- **Re-compression after a release.** After a release the network is back within 4e-4 to
+  3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
+  first compression's within 0.004 l (RMS) at I_n = 0.05 and 0.006 l quasi-statically, and
+  the fluctuations of the fresh loading curve correlate with the first by 0.99 and 1.00.
+  Before the contact distances followed the material points (session 8) the rate
+  re-compression was chaotic (0.10-0.11 l, correlation 0.27), so the demo's erase check
+  runs quasi-statically; there it gives 0.009, 0.085 and 0.042 l and correlations of 0.99,
+  0.99 and 0.51 over seeds 1-3 (seed table below).
+- **In 2D the grip needs a rate indentation into a rate-compressed sample, and not every one
+  gives it.** The flat punch's return force went negative only there: -0.72, 0 and 0 mN in
+  the demo over seeds 1-3 and -0.74 mN in the motion study. The motion study's
+  rate-compressed sample indented quasi-statically gave 0, and so did the quasi-static
+  sample: the grip, and most of the stiffness of the plastic loops, belong to the packing
+  that a rate compression leaves and to the punch's motion through it. Presumably the drag
+  of the moving sample compacts it from the plates inward; this was not tested. A
   quasi-static 2D sample shows no grip, which leaves it to the 3D networks, as the issue
   foresaw. Round indenters on rate-compressed samples (grip study, 10 x 4 network,
-  gamma = 0.6) grip at R = 0.75 mm (-0.015 mN with indenter mu = 0.5, -0.45 mN with mu = 2),
-  not at R = 0.375 mm nor when withdrawn at I_n = 0.01; in an earlier realization the same
-  grid showed no grip at all, so these too are single realizations near the threshold. At
-  gamma = 0.8 the rate compression still stops on the pass-through guard.
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.090, 0.107, 0.152 (P2 to 2, 2.5 and
-  3 l), and 0.005, 0.039 with rod-rod mu = 0. At the rate: 0.167, 0.160, 0.176, and -0.10,
-  -0.06. The quasi-static first cycle sits just below the 0.1 threshold, and single runs of
-  this buckled packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for
-  statistics): the demo's own first plastic cycle, on the network that the elastic section
-  left, keeps only 0.073 I_c.
+  gamma = 0.6) grip at R = 0.375 mm (-0.12 mN with indenter mu = 0.5, -0.31 mN with mu = 2),
+  not at R = 0.75 mm, and slightly when withdrawn at I_n = 0.01 (-0.03 mN); the previous
+  realization of the same grid had it the other way round (R = 0.75 mm gripped), so these
+  are single realizations near the threshold. At gamma = 0.8 three of four points stop on
+  the pass-through guard during the indentation (the fourth grips, -1.2 mN, with the punch
+  at 450 mN).
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.134, 0.131, 0.158 (P2 to 2, 2.5 and
+  3 l), and 0.014, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+  0.322, 0.362, 0.321, and 0.007, 0.003. Single runs of this buckled packing scatter by
+  about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
-  alone give 1.35-1.46 at the rate over their factor 1.5 in I_c. The dissipation study (table below,
-  P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the motions: at the rate alpha = 2.07, 1.96, 1.95 (the paper's quadratic
-  growth, on every seed), quasi-statically 4.12, 3.74, 4.52. Quasi-static loops to 1 l are
-  nearly closed (25-77 nJ against 370-710 nJ at the rate, I_d/I_c <= 0.05): the
-  quasi-static packing answers a shallow punch elastically and yields from about 2 l, so
-  over 1-3 l its exponent measures the onset of yield. The paper's 1-18 mm are 2-36 rod
-  lengths, far beyond such an onset; whether the quasi-static exponent falls towards 2 at
-  depths of many l was not tested (the demo's sample is 7.5 l high).
+  alone give 0.2-1.1 (with errors of 0.9-2.4) over their factor 1.5 in I_c (motion study).
+  The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
+  motions: at the rate alpha = 2.44, 2.47, 2.32, at or just above the top of the paper's
+  1.6-2.4 (before the session-8 contact distances: 2.07, 1.96, 1.95), quasi-statically
+  3.79, 3.61, 1.66. Quasi-static loops to 1 l are nearly closed on seeds 1 and 2 (31 and
+  88 nJ against 516 and 407 nJ at the rate, I_d/I_c <= 0.07): that packing answers a
+  shallow punch elastically and yields from about 2 l, so over 1-3 l its exponent measures
+  the onset of yield; on seed 3 it yields from the start (578 nJ, I_d/I_c = 0.42) and the
+  exponent is 1.66. The paper's 1-18 mm are 2-36 rod lengths, far beyond such an onset;
+  whether the quasi-static exponent falls towards 2 at depths of many l was not tested (the
+  demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
-  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within 1-8 %
-  and stays below it before on all three seeds quasi-statically, and on one of three at
-  I_n = 0.05 (join errors 5, 24, 16 %; the other two reloads rise above dips of the envelope
-  or miss it). Over the three realizations of this study so far (the engine's rounding
-  changed twice) that is nine of nine quasi-statically and two of nine at the rate. The
-  envelope is steep there (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a
-  shift of the reload by l/5 in depth is 20 % in force; presumably a punch moving at a
-  constant rate leaves the packing shifted by that much (not examined further). The demo
-  keeps the punch at I_n = 0.05 (claims 2-4 hold there in the motion study; a quasi-static
-  plastic P2 costs about 50 s more and loses claims 2-4), so its claim 9 row is a rate
-  result. Quasi-statically the surface after the deepest cycle can also end above the
-  reference (I_d/I_c = -0.49 on seed 3), as if the punch unlocked a packing that then expands
-  upward; not examined further.
+  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
+  5-9 % and stays below it before on all three seeds quasi-statically, and on none at
+  I_n = 0.05 (join errors 9, 15, 31 %; on seed 1 the reload rises above a dip of the
+  envelope before). Over the four realizations of this study so far (the engine's rounding
+  changed twice, the contact distances once) that is twelve of twelve quasi-statically and
+  two of twelve at the rate. The envelope is steep there (20-30 mN/mm) and fluctuates by
+  about 30 % from rod to rod, so a shift of the reload by l/5 in depth is 20 % in force;
+  presumably a punch moving at a constant rate leaves the packing shifted by that much (not
+  examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold there in the
+  motion study, a quasi-static plastic P2 loses claims 3 and 4 and costs about 50 s more,
+  beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
+  surface after the deepest cycle can also end above the reference (I_d/I_c = -0.16 on
+  seed 2), as if the punch unlocked a packing that then expands upward; not examined
+  further.
 
 ### Over network seeds
 
@@ -170,68 +171,78 @@ The demo config with network seed 1 (the default), 2 and 3, one run each
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
 | 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.073, 0.13, 0.22 | 0.25, 0.38, 0.33 | 0.27, 0.22, 0.17 |
-| 3 mu = 0 I_d/I_c | -0.10, -0.06 | 0.26, 0.15 | 0.17, 0.15 |
-| 4 min F_ind (mN) | -0.36 | -0.12 | 0 |
-| 5 surface RMS, dent left, correlation | 0.080 l, 4 %, 0.99 | 0.018 l, 2 %, 0.99 | 0.008 l, 4 %, 1.00 |
-| 6 alpha (P1 loops, 1-3 l) | 2.05 +- 0.28 | 2.06 +- 0.27 | 1.89 +- 0.02 |
-| 8 plateau slope ratio | 8.4 | 76 | 10.9 |
-| 9 join error | 43 % | 34 % | 18 % |
+| 2 plastic I_d/I_c | 0.32, 0.36, 0.32 | 0.30, 0.38, 0.39 | 0.15, 0.15, 0.15 |
+| 3 mu = 0 I_d/I_c | 0.007, 0.003 | 0.33, 0.22 | 0.17, 0.13 |
+| 4 min F_ind (mN) | -0.72 | 0 | 0 |
+| 5 surface RMS, dent left, correlation | 0.009 l, -2 %, 0.99 | 0.085 l, -12 %, 0.99 | 0.042 l, -6 %, 0.51 |
+| 6 alpha (P1 loops, 1-3 l) | 2.43 +- 0.05 | 2.50 +- 0.07 | 2.28 +- 0.13 |
+| 8 plateau slope ratio | 7.0 | 14.2 | 18.3 |
+| 9 join error, below before | 9 %, no | 15 %, yes | 28 %, yes |
 
-Claims 1, 5, 6 and 8 hold on all three seeds, claims 2 and 4 on two. Claim 3 holds on seed 1
-only: on seeds 2 and 3 the frictionless packing keeps dents of 0.15-0.26 I_c, as large as
-the frictional ones. In this 2D model, then, a dent in the buckled packing at gamma = 0.6 is
-held by its elastic multistability as well as by friction. Claim 9 fails on all three at the
-rate (see above); claim 7 on all three (below).
+Claims 1, 2 and 8 hold on all three seeds, claim 5 on two, claims 3, 4 and 6 on one (alpha
+2.43 on seed 1 is 0.03 above the paper's range). Claim 3 fails on seeds 2 and 3 because the
+frictionless packing keeps dents as large as the frictional ones, and what holds them is
+the plates' and floor's friction: the same control (rod-rod mu = 0, compressed to 0.6) with
+every body's friction switched off after the compression springs back (I_d/I_c = -0.008,
+-0.005 on seed 2; -0.004, -0.002 on seed 3), while with only the punch's friction off it
+keeps 0.18, 0.28 (seed 2). The demo's control keeps the bodies' friction (with frictionless
+plates the sample slides along them and re-buckles, a different experiment: F_max falls
+from about 8 to 2 mN), so on this narrow sample, plates 1.5 l from the punch's edges, a dent
+can be held by the friction at the plates through an otherwise frictionless network. The
+paper's block model has only rod-rod friction. Claim 9 fails on all three at the rate (see
+above); claim 7 on all three (below).
 
-**Rounding.** Since session 6 networks of 400 nodes or more step in two work chunks on two
-threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo 1.4x faster, and since
-session 7 the preconditioner is assembled in numba (the quasi-static relaxations' refresh
-1.5x faster) and capped relaxations that are still rearranging are extended. Each of these
-changes the rounding or the path of the relaxations, so every number above is a different
-realization of the same physics than the one before the change. Every study table in this
-report was re-measured after them (the grip and localisation tables after the first).
+**Rounding and the contact distances.** Since session 6 networks of 400 nodes or more step
+in two work chunks on two threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo
+1.4x faster, and since session 7 the preconditioner is assembled in numba and capped
+relaxations that are still rearranging are extended; each changed the rounding or the path
+of the relaxations. Session 8 changed the physics near junctions: rod-rod contact distances
+now follow the material points (the smaller of the sum of the radii and
+`contact.rest_fraction` = 0.5 of the two points' pristine distance), where before each
+node-segment pair had one distance, cut to 0.9 of the pristine distance of the node's owner
+segment (0, i.e. no contact, when that segment shared a junction with the other), and every
+node counts its own touches. Every number and study table in this report was re-measured
+after that change.
 
-**Capped relaxations.** Most relaxations that reach `solver.max_iter` are in the frictionless
-control. Run alone (seed 1: rod-rod mu = 0, compress to 0.6, P2 to 2 and 3 l), 11 of its 14
-relaxation rounds were capped, against 2 of 12 with the plates' and floor's friction off
-too; on the capped state after the compression, switching only the plates' friction off
-lets it converge in the third round of 10 k iterations (floor friction off: not in four). The residual sits on a few nodes next to a junction whose rods have folded
-together (nodes 135, 138 and 142 beside junction 3). A loop of radius 0.02 l round each of
-them, the other nodes held, picks up 0.9-4 x 1e-8 J of work (comparable to |F| x radius) in
-one step: the frictionless contact energy jumps there. The cause is the rest-distance rule:
-a node-segment pair that touches in the pristine network (next to a junction) gets a
-reduced contact distance for that segment only, so in the crook of a bend beside it the two
-flanks have different distances and the joint term cannot cancel both
-(`tests/test_energy.py`, strict xfail: 0.13 k_n r^2/2 against 3.5e-5 with equal distances).
-Plate friction only holds the cluster where the jump is. A fix was tried: per-entry
-distances at the segment's two nodes (the smaller of its own and its rod-neighbour's
-there), interpolated along the segment, with the force of the distance's gradient. It made
-the crook conservative (6.5e-4 against 0.50 k_n r^2/2) and the control converge (0 of 11
-rounds capped, 4.5 k evaluations against 111 k), but the interpolated distances are shorter
-along segments next to a cut pair, and the seed-2 demo then tripped the pass-through guard
-in an indentation; reverted. The node-node hand-over next to a cut pair also needs the two
-nodes' distances to agree (second strict xfail).
+**Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
+mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k
+evaluations). Its residual sat on nodes beside a junction whose rods had folded together,
+and a loop of radius 0.02 l round each of them, the other nodes held, picked up
+0.9-4 x 1e-8 J of work in one step (comparable to |F| x radius): the frictionless contact
+energy jumped there, where one flank of a crook had a cut distance and the other not, and
+where a node-node touch was handed between two nodes whose distances differed (the joint
+tests of `tests/test_energy.py`: 0.50 and 0.5-0.7 k_n r^2/2). With the distances of the
+material points and every node counting its own touches those tests give at most 2e-3, and
+the same loops round the nodes that carry the capped residuals pick up at most 5e-10 J
+(|F| x radius is 1-3e-7 J there). The control alone now caps
+4 of 13 rounds (41 k evaluations); the whole demo 4 of 230 relaxations on seed 1 (13
+before), 6 and 3 on seeds 2 and 3. What still holds those back was not traced; the plates
+and floor keep their friction in the control. With `rest_fraction` = 0.9 the fused material
+of the junctions repelled once compressed by a tenth, a second, stiff junction spring:
+the demo (seed 1, before the preconditioner fix of session 8) capped 23 relaxations and
+its frictionless control kept 0.22 I_c at 3 l.
 
 ### Localisation (claim 7)
 
 On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the demo's punch
 and motion, 3 seeds):
 - **Elastic state.** D = 0.25 +- 0.02 mm, with at least 19 D of free surface beside the punch.
-- **Plastic state (gamma = 0.6).** The punch pushes down the whole top. The paper-form D is
-  0.69, 0.02 and 0.59 mm, with errors of 26-130 %. The free-amplitude D is 4.2 mm, 7.2 mm and
-  1.7 m (a flat profile), with A = 0.24-0.33 I_c. The dents scatter: I_d/I_c = 0.088,
-  -0.027, 0.23.
+- **Plastic state (gamma = 0.6).** The paper-form D is 0.20, 0.49 and 0.73 mm (errors of
+  18-28 %), the free-amplitude D 0.50, 5.2 and 1.8 mm, with A = 0.29-0.52 I_c: on seed 1 the
+  dent is more localised than the elastic one (0.20 +- 0.04 against 0.28 +- 0.03 mm), on
+  seeds 2 and 3 the punch pushes down most of the top. The dents scatter: I_d/I_c = 0.031,
+  0.19, 0.079.
 
-Quasi-statically (same sample, seeds 1 and 2, throwaway script, before the chunking change)
-the ordering is the same:
+Quasi-statically (same sample, seeds 1 and 2, throwaway script, measured before the chunking
+change and the session-8 contact distances) the ordering was the same:
 - **Elastic state.** The surface beside the punch barely follows it: A = 0.15-0.20 I_c, with a
   free-amplitude D of 0.67-0.69 mm, so the paper-form fit gives 0.035-0.039 mm.
 - **Plastic state.** The surface beside the punch follows it down: A = 0.62-0.72 I_c, with a
   free-amplitude D of 0.59-0.76 mm and a paper-form D of 0.39-0.55 mm. The dents stay:
   I_d/I_c = 0.13 and 0.08.
 
-So the simulation does not reproduce D(plastic) < D(elastic).
+So over seeds the simulation does not reproduce D(plastic) < D(elastic) (0.47 +- 0.27 mm
+against 0.25 +- 0.02 mm).
 
 This is consistent with the following picture, which was not tested further. At gamma = 0.6
 the 2D honeycomb is a compacted layer (rod area fraction 0.7-0.9 over most of the height, less
