@@ -166,14 +166,17 @@ def _concave_corner(x, x0, n, d, cap, rest, kn, fb, st):
     """Take the joint d of two segments out once where node n has an interior closest point on
     both (inclusion-exclusion of the two capsules' overlap): the energy then stays continuous,
     and C1, where n's closest point on one of them moves onto the joint. Elastic normal part
-    only: the two flank contacts carry the friction and damping."""
+    only: the two flank contacts carry the friction and damping. ``rest`` is 0 where neither
+    entry can be cut (the distance is then ``cap``)."""
     dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
     dist = math.sqrt(dx * dx + dy * dy)
     if dist >= cap or dist == 0.0:
         return
-    dc = rest_distance(x0, n, d, d, 0.0, cap, rest)[0]
-    if dist >= dc:
-        return
+    dc = cap
+    if rest > 0.0:          # one of the two entries may be cut
+        dc = rest_distance(x0, n, d, d, 0.0, cap, rest)[0]
+        if dist >= dc:
+            return
     delta = dc - dist
     fx, fy = kn * delta * dx / dist, kn * delta * dy / dist
     fb[n, 0] -= fx
@@ -231,22 +234,23 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
                 if q + 1 < f and t < 1.0 and t_next > 0.0:
-                    _concave_corner(x, x0, n, d, min(nb_p[q, NB_DC], nb_p[q + 1, NB_DC]),
-                                    rest, nb_p[q, NB_KN], fb, st)
+                    _concave_corner(x, x0, n, d, min(abs(nb_p[q, NB_DC]), abs(nb_p[q + 1, NB_DC])),
+                                    rest if nb_p[q, NB_DC] < 0.0 or nb_p[q + 1, NB_DC] < 0.0
+                                    else 0.0, nb_p[q, NB_KN], fb, st)
                 if t <= 0.0 and q > e:
                     active = False          # the corner at c belongs to the segment before
                 elif t >= 1.0 and q + 1 < f:
                     active = t_next <= 0.0  # convex corner at d: counted here
                 else:
                     active = True
-                cap = nb_p[q, NB_DC]
+                cap = abs(nb_p[q, NB_DC])
                 dcq, dcdt = cap, 0.0
                 if active:
                     dx = xn - x[c, 0] - t * (x[d, 0] - x[c, 0])
                     dy = yn - x[c, 1] - t * (x[d, 1] - x[c, 1])
                     d2 = dx * dx + dy * dy
                     active = d2 < cap * cap
-                    if active:
+                    if active and nb_p[q, NB_DC] < 0.0:
                         dcq, dcdt = rest_distance(x0, n, c, d, t, cap, rest)
                         active = d2 < dcq * dcq
                 if not active:

@@ -22,8 +22,12 @@ from numba import prange
 from spongemem.engine.geometry import point_seg_offset
 from spongemem.engine.jit import kernel
 
-# columns of the per-entry constants
+# columns of the per-entry constants; NB_DC holds the sum of the radii, negative for pairs
+# whose pristine distance may cut it (see _cand_dc)
 NB_DC, NB_KN, NB_GN, NB_GT = range(4)
+# rest_distance is the sum of the radii wherever rest d0 >= 1.1 cap (its blend ends there):
+# pairs whose pristine distance keeps clear of that, with a margin, are never cut
+CUT_BLEND = 1.2
 
 
 @kernel()
@@ -68,22 +72,26 @@ def _cells(x, seg, seg_r, skin):
 
 
 @kernel(inline="always")
-def _cand_dc(seg, seg_r, seg_rod, n, i, j):
-    """Largest contact distance (m) of node n (owner segment i) against segment j, or -1 if the
-    pair is never a contact candidate. Pairs that touch in the pristine network repel only
-    closer than a fraction of their pristine distance
-    (:func:`~spongemem.engine.contact.rest_distance`), never further than this."""
+def _cand_dc(x0, seg, seg_r, seg_rod, n, i, j, rest):
+    """Largest contact distance (m) of node n (owner segment i) against segment j, negative
+    where the pair's pristine distance may cut it somewhere along j (then
+    :func:`~spongemem.engine.contact.rest_distance` gives the distance; the kernels skip
+    that for every other pair), or 0 if the pair is never a contact candidate."""
     c, d = seg[j, 0], seg[j, 1]
     if n == c or n == d:
-        return -1.0
+        return 0.0
     if seg_rod[i] == seg_rod[j] and abs(i - j) == 1:
-        return -1.0
-    return seg_r[i] + seg_r[j]
+        return 0.0
+    cap = seg_r[i] + seg_r[j]
+    _, dx, dy = point_seg_offset(x0[n, 0], x0[n, 1], x0[c, 0], x0[c, 1], x0[d, 0], x0[d, 1])
+    if rest * math.sqrt(dx * dx + dy * dy) < CUT_BLEND * cap:
+        return -cap
+    return cap
 
 
 @kernel(parallel=True)
-def _scan(x, seg, seg_r, seg_rod, owner, skin, mid, hl, cell, lo0, lo1, nc0, nc1, start, order,
-          ptr, out_j, out_dc, fill):
+def _scan(x, x0, seg, seg_r, seg_rod, owner, skin, rest, mid, hl, cell, lo0, lo1, nc0, nc1, start,
+          order, ptr, out_j, out_dc, fill):
     N = x.shape[0]
     for n in prange(N):
         i = owner[n]
@@ -105,8 +113,8 @@ def _scan(x, seg, seg_r, seg_rod, owner, skin, mid, hl, cell, lo0, lo1, nc0, nc1
                                                      x[d, 0], x[d, 1])
                         if dx * dx + dy * dy >= rr * rr:
                             continue
-                        dc = _cand_dc(seg, seg_r, seg_rod, n, i, j)
-                        if dc < 0.0 or dx * dx + dy * dy >= (dc + skin) ** 2:
+                        dc = _cand_dc(x0, seg, seg_r, seg_rod, n, i, j, rest)
+                        if dc == 0.0 or dx * dx + dy * dy >= (abs(dc) + skin) ** 2:
                             continue
                         if fill:
                             out_j[k] = j
@@ -194,7 +202,7 @@ class NeighborList:
     @property
     def dc(self) -> np.ndarray:
         """Largest contact distance of each entry (m): the sum of the radii."""
-        return self.p[:, NB_DC]
+        return np.abs(self.p[:, NB_DC])
 
     def build(self, x, bodies=None):
         """Rebuild from positions ``x`` (m), carrying tangential history over. ``bodies``
@@ -203,8 +211,9 @@ class NeighborList:
         mid, hl, cell, lo0, lo1, nc0, nc1, start, order = _cells(x, self.seg, self.seg_r,
                                                                  self.skin)
         ptr = np.zeros(N + 1, np.int64)
-        args = (x, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin, mid, hl, cell, lo0,
-                lo1, nc0, nc1, start, order)
+        from spongemem.engine.contact import CP_REST
+        args = (x, self.x0, self.seg, self.seg_r, self.seg_rod, self.owner, self.skin,
+                float(self.cp[CP_REST]), mid, hl, cell, lo0, lo1, nc0, nc1, start, order)
         _scan(*args, ptr, np.zeros(0, np.int64), np.zeros(0), False)
         ptr = np.cumsum(ptr)
         nb_j = np.empty(ptr[-1], np.int64)

@@ -128,7 +128,7 @@ def stiffness_triplets(x, margin, cp, pl_mu, ind_mu, seg, seg_k, seg_l0, hinge, 
             j = nb_j[e]
             c, d = seg[j, 0], seg[j, 1]
             t, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
-            lim = nb_p[e, NB_DC] + margin
+            lim = abs(nb_p[e, NB_DC]) + margin
             dd = dx * dx + dy * dy
             if dd >= lim * lim or dd <= 0.0:
                 continue
