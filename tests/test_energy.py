@@ -208,3 +208,30 @@ def test_kernel_cache_follows_every_engine_source(tmp_path):
     assert before == jit.cache_dir(src)
     (src / "contact.py").write_text((src / "contact.py").read_text() + "\n# edited\n")
     assert jit.cache_dir(src) != before
+
+
+def test_only_marked_pairs_can_have_a_cut_distance():
+    """The neighbour list marks (NB_DC < 0) the pairs whose pristine distance may cut their
+    contact distance, and the kernels evaluate rest_distance for those only: every unmarked
+    entry of a squeezed honeycomb must have the full distance all along its segment (with
+    rest_fraction 0.9, so that some entries are unmarked: at 0.5 every pair closer than
+    0.77 l in the pristine network is marked)."""
+    from spongemem.engine.contact import rest_distance
+    from spongemem.engine.neighbors import NB_DC
+    net = sm.honeycomb(4, 3, l=5e-4, r=8e-5, segments=4, perturbation=0.05, seed=2)
+    sim = Simulation(net, contact=Contact(mu=0.5, rest_fraction=0.9), gravity=0.0)
+    sim.x[:, 0] = 0.6 * sim.x[:, 0] + 0.2 * sim.x[:, 0].mean()   # squeezed: more candidates
+    sim.neighbors.build(sim.x)
+    nl, seg, rest = sim.neighbors, sim.model.seg, sim.contact.rest_fraction
+    rows = np.repeat(np.arange(len(nl.ptr) - 1), np.diff(nl.ptr))
+    marked = 0
+    for e in range(len(nl.j)):
+        c, d = seg[nl.j[e]]
+        cap = abs(nl.p[e, NB_DC])
+        least = min(rest_distance(nl.x0, rows[e], c, d, t, cap, rest)[0]
+                    for t in np.linspace(0.0, 1.0, 21))
+        if nl.p[e, NB_DC] > 0:
+            assert least == cap, e
+        else:
+            marked += 1
+    assert 0 < marked < len(nl.j), (marked, len(nl.j))
