@@ -8,7 +8,7 @@ its damping and time step, to the same tolerance.
 
 The compressed state is made by compressing at a small inertial number and relaxing to
 equilibrium (so it is settled: no residual motion inflates the neighbour rebuilds), and is
-cached under ``/tmp`` (``--no-cache`` rebuilds it). Timings are the best of three repeats.
+cached under ``/tmp`` per version of the engine sources (``--no-cache`` rebuilds it). Timings are the best of three repeats.
 Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
 """
 from __future__ import annotations
@@ -72,9 +72,18 @@ def _load(sim, fn):
     return sim
 
 
+def _state_file(cells, gamma, mu):
+    """The cached settled state, one per version of the engine's sources (a state settled
+    under another contact law is not at rest under this one: it moves, rebuilds its
+    neighbour list and slows the timing)."""
+    from spongemem.engine.jit import CACHE_DIR
+    return (f"/tmp/spongemem_bench_{os.path.basename(CACHE_DIR)}_{cells[0]}x{cells[1]}"
+            f"_g{gamma}_mu{mu}.npz")
+
+
 def compressed(cells, gamma, threads, cache=True, mu=0.5):
     """A simulation in the settled state at ``gamma``, built once and cached."""
-    fn = f"/tmp/spongemem_bench_{cells[0]}x{cells[1]}_g{gamma}_mu{mu}.npz"
+    fn = _state_file(cells, gamma, mu)
     sim = _sim(cells, threads, mu)
     if gamma == 0:
         return sim
@@ -104,7 +113,7 @@ def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
     """Force evaluations and seconds to relax one plate increment ``dgamma`` from the settled
     state at ``gamma``, per relaxation method; with ``damped_scan`` also damped Verlet
     stepping, tuned over its time step and damping (to the same tolerance)."""
-    fn = f"/tmp/spongemem_bench_{cells[0]}x{cells[1]}_g{gamma}_mu{mu}.npz"
+    fn = _state_file(cells, gamma, mu)
     compressed(cells, gamma, 1, cache, mu=mu)
 
     def fresh():
