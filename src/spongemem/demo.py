@@ -183,11 +183,11 @@ Claims 1, 2 and 8 hold on all three seeds, claim 5 on two, claims 3, 4 and 6 on 
 2.43 on seed 1 is 0.03 above the paper's range). Claim 3 fails on seeds 2 and 3 because the
 frictionless packing keeps dents as large as the frictional ones, and what holds them is
 the plates' and floor's friction: the same control (rod-rod mu = 0, compressed to 0.6) with
-every body's friction switched off after the compression springs back (I_d/I_c = -0.008,
--0.005 on seed 2; -0.004, -0.002 on seed 3), while with only the punch's friction off it
+every body's friction switched off after the compression springs back (I_d/I_c = -0.006,
+-0.004 on seed 2; -0.005, -0.003 on seed 3), while with only the punch's friction off it
 keeps 0.18, 0.28 (seed 2). The demo's control keeps the bodies' friction (with frictionless
-plates the sample slides along them and re-buckles, a different experiment: F_max falls
-from about 8 to 2 mN), so on this narrow sample, plates 1.5 l from the punch's edges, a dent
+plates the sample slides along them and re-buckles, a different experiment: F_max is
+1.8-2.3 mN against 3.9-12.8 mN with the plates' friction), so on this narrow sample, plates 1.5 l from the punch's edges, a dent
 can be held by the friction at the plates through an otherwise frictionless network. The
 paper's block model has only rod-rod friction. Claim 9 fails on all three at the rate (see
 above); claim 7 on all three (below).
