@@ -6,9 +6,10 @@ I_d/I_c = 0.299, 0.351 since the contact distances follow the material points; 0
 before). Claim 3 does NOT hold on this network and is marked strict xfail, so the suite
 records it and turns red the day it starts to hold (remove the marker then): with rod-rod
 mu = 0 the dent is 0.333, 0.33 of I_c (0.274, 0.24 before). The punch (3 l) covers most of
-the compressed sample (about 4 l between the plates), whose plates and floor keep mu = 0.5;
-on the demo's network such dents go when the bodies' friction is switched off too (see the
-demo report's seed table). On the demo's 10 x 5 network with a 4 l punch claim 3 holds on
+the compressed sample (about 4 l between the plates), whose plates and floor keep mu = 0.5,
+and that friction is what holds the dent: with every body's friction switched off after the
+compression the packing springs back (-0.0, -0.0; tested below, as on the demo's network, see
+the demo report's seed table). On the demo's 10 x 5 network with a 4 l punch claim 3 holds on
 seed 1 (mu = 0: 0.007, 0.003; mu = 0.5: 0.32-0.37).
 """
 import pytest
@@ -18,7 +19,13 @@ from spongemem.protocol import parse_config, run_config
 L = 5e-4
 
 
-def _ratios(tmp_path, name, gamma, mu):
+def _ratios(tmp_path, name, gamma, mu, bodies_off=False):
+    """I_d(surface)/I_c of P2 to 2 and 3 l after compressing to ``gamma`` with rod-rod ``mu``
+    (plates, floor and punch 0.5; with ``bodies_off`` every friction is switched off after
+    the compression)."""
+    steps = [{"type": "compress", "gamma": gamma}, {"type": "p2", "I_c": [2 * L, 3 * L]}]
+    if bodies_off:
+        steps.insert(1, {"type": "friction", "mu": 0.0, "bodies": True})
     cfg = parse_config({
         "name": name,
         "network": {"kind": "honeycomb", "nx": 6, "ny": 4, "l": L, "r": 8e-5, "segments": 4,
@@ -27,7 +34,7 @@ def _ratios(tmp_path, name, gamma, mu):
         "indenters": [{"shape": "flat", "width": 3 * L, "mu": 0.5}],
         "solver": {"inertial_number": 0.04},
         "output": {"samples_per_rod": 2, "snapshots": False},
-        "steps": [{"type": "compress", "gamma": gamma}, {"type": "p2", "I_c": [2 * L, 3 * L]}]})
+        "steps": steps})
     s = run_config(cfg, tmp_path / name)
     out = [c["I_d_surface"] / c["I_c"] for c in s["cycles"]]
     print(name, [round(v, 3) for v in out])
@@ -57,13 +64,21 @@ def test_plastic_state_keeps_the_dent(plastic):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.33 and 0.33 "
-                   "of I_c on this narrow sample (punch 3 l between plates 4 l apart; on the "
-                   "demo's network such dents are held by the plates' and floor's friction)")
+                   "of I_c on this narrow sample (punch 3 l between plates 4 l apart), held by "
+                   "the plates' and floor's friction (the next test)")
 def test_friction_is_the_cause(tmp_path, plastic):
     frictionless = _ratios(tmp_path, "frictionless", 0.6, 0.0)
     for v0, v in zip(frictionless, plastic):
         assert v0 <= 0.03
         assert v0 <= 0.25 * v
+
+
+@pytest.mark.slow
+def test_the_frictionless_dent_is_held_by_the_bodies_friction(tmp_path):
+    """What keeps the frictionless dents of the test above: with the plates', floor's and
+    punch's friction switched off too after the compression the packing springs back."""
+    assert all(abs(v) <= 0.03 for v in _ratios(tmp_path, "frictionless_bodies", 0.6, 0.0,
+                                               bodies_off=True))
 
 
 @pytest.mark.slow
