@@ -8,7 +8,8 @@ its damping and time step, to the same tolerance.
 
 The compressed state is made by compressing at a small inertial number and relaxing to
 equilibrium (so it is settled: no residual motion inflates the neighbour rebuilds), and is
-cached under ``/tmp`` per version of the engine sources (``--no-cache`` rebuilds it). Timings are the best of three repeats.
+cached under ``/tmp`` per version of the engine sources (``--no-cache`` rebuilds it).
+Timings are the best of three repeats.
 Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
 """
 from __future__ import annotations

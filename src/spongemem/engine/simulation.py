@@ -1,7 +1,7 @@
 """The :class:`Simulation`: one object that holds the state and runs dynamics or relaxation."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numba
@@ -405,10 +405,8 @@ class Simulation:
         """Set the friction coefficient of rod-rod contact and, with ``bodies``, of every body
         (floor, plates, indenters) from now on; sticking contacts keep their tangential
         springs, capped at the new mu F_n at the next step."""
-        self.contact = Contact(mu=mu, mu_k=mu_k, stiffness=self.contact.stiffness,
-                               tangential=self.contact.tangential, damping=self.contact.damping,
-                               guard=self.contact.guard,
-                               rest_fraction=self.contact.rest_fraction)
+        # every other field carried over (a field copied by hand was once forgotten)
+        self.contact = replace(self.contact, mu=mu, mu_k=mu_k)
         self.cp[3], self.cp[4] = self.contact.mu, self.contact.mu_k
         for body in [*self._planes, *self.indenters] if bodies else []:
             body.mu, body.mu_k = self.contact.mu, self.contact.mu_k

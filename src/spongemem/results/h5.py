@@ -3,8 +3,8 @@
 Every dataset grows along its first dimension and is flushed after each write; the file is
 written in SWMR mode (single writer, multiple readers), so a run killed at any point leaves
 a file that opens, with every record written before the kill. Rows appended with
-``defer=True`` wait in memory (at most ``DEFER_ROWS`` of them) until the next plain write,
-:meth:`SeriesFile.flush` or :meth:`SeriesFile.close`: row-wise writes cost about 6 ms a row
+``defer=True`` wait in memory (at most ``DEFER_ROWS`` of them) until the next plain write to
+any group, :meth:`SeriesFile.flush` or :meth:`SeriesFile.close`: row-wise writes cost about 6 ms a row
 in h5py, a tenth of the demo's run time.
 """
 from __future__ import annotations
@@ -85,7 +85,7 @@ class SeriesFile:
             if len(self._deferred[group]) >= DEFER_ROWS:
                 self.flush(group)
             return
-        self.flush(group)
+        self.flush()
         self._write(group, {name: np.asarray(row[name])[None] for name in self.groups[group]}, 1)
 
     def extend(self, group: str, columns: dict) -> None:
@@ -95,7 +95,7 @@ class SeriesFile:
         lengths = {len(columns[name]) for name in self.groups[group]}
         if len(lengths) != 1:
             raise ValueError(f"{group}: columns of unequal length {sorted(lengths)}")
-        self.flush(group)
+        self.flush()
         self._write(group, columns, lengths.pop())
 
     def flush(self, group: str | None = None) -> None:

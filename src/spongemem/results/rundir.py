@@ -195,8 +195,8 @@ class RunWriter:
         return self.h5.n["series"]
 
     def record(self, row: dict) -> None:
-        """One series row; it reaches the file with the next cycle, erase or packing row at
-        the latest (rows of an unfinished cycle may be lost in a kill)."""
+        """One series row; it reaches the file with the next cycle, erase or packing row (any
+        plain write) at the latest (rows of an unfinished cycle may be lost in a kill)."""
         self.h5.append("series", row, defer=True)
 
     def series(self):
@@ -208,17 +208,14 @@ class RunWriter:
         self.h5.extend("series", columns)
 
     def cycle(self, row: dict) -> None:
-        self.h5.flush()
         self.h5.append("cycles", {k: (np.nan if v is None else v) for k, v in row.items()})
         self.cycles.append({k: _clean(row[k]) for k in CYCLE_KEYS})
         self._summary()
 
     def erase(self, row: dict) -> None:
-        self.h5.flush()
         self.h5.append("erase", row)
 
     def packing(self, row: dict) -> None:
-        self.h5.flush()
         self.h5.append("packing", row)
 
     def set_compression(self, values: dict) -> None:
