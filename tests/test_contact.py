@@ -121,25 +121,39 @@ def test_history_rotates_and_drops():
     assert np.all(sim.neighbors.xi == 0.0)
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation: every node counts its own touches "
-                   "(the symmetric two-pass rule, which keeps the energy continuous), so where "
-                   "the tip comes within reach of the rod's interior node that node's touch with "
-                   "the tip is counted as well: the force doubles over |x| < 0.28 r at an overlap "
-                   "of 0.02 r (0.6 r at 0.1 r)")
-def test_contact_uniform_along_a_rod():
-    """A rod tip pressed with a fixed overlap on a straight rod feels the same normal force, with
-    no tangential part, wherever it is, also across the rod's interior nodes (one contact, not
-    one per nearby segment)."""
+def _tip_over(junction):
+    """A straight rod along x through node 1 (two segments of length h) and a one-segment
+    probe rod (nodes 3, 4) standing on it from below; with ``junction`` node 1 is a T
+    junction: a third rod (node 1 to 5) leaves it upwards, away from the probe."""
     from spongemem.network import Network
     h = 2.5e-4
-    nodes = np.array([[-h, 0.0], [0.0, 0.0], [h, 0.0], [0.0, -5 * R], [0.0, -5 * R - h]])
-    one = lambda val: np.full(2, val)  # noqa: E731
-    net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(MAT.E), one(0.3),
-                  one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
-                  np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
-    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
-                     gravity=0.0)
-    kn, d = sim.cp[0] * MAT.E, 2 * R - 0.1 * R
+    nodes = np.array([[-h, 0.0], [0.0, 0.0], [h, 0.0], [0.0, -5 * R], [0.0, -5 * R - h],
+                      [0.0, h]])
+    if junction:
+        ptr, chain = [0, 2, 4, 6, 8], [0, 1, 1, 2, 3, 4, 1, 5]
+        jp, jr, je, jn = [0, 3], [0, 1, 3], [1, 0, 0], [1]
+    else:
+        ptr, chain, jp, jr, je, jn = [0, 3, 5], [0, 1, 2, 3, 4], [0], [], [], []
+        nodes = nodes[:5]
+    one = lambda val: np.full(len(ptr) - 1, val)  # noqa: E731
+    i64 = lambda a: np.array(a, np.int64)  # noqa: E731
+    net = Network(nodes, i64(ptr), i64(chain), one(R), one(MAT.E), one(0.3), one(1200.0),
+                  one(0.0), i64(jp), i64(jr), i64(je), i64(jn), 1e-3, 1e-3, 2 * R)
+    return Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
+                      gravity=0.0), h
+
+
+@pytest.mark.parametrize("overlap", [0.02, 0.1])
+@pytest.mark.parametrize("junction", [False, True])
+def test_contact_uniform_along_a_rod(junction, overlap):
+    """A rod tip pressed with a fixed overlap (in r) on a straight rod feels the same normal
+    force, with no tangential part, wherever it is: also across the rod's interior node, where
+    the node's own touch of the tip must not count as a second contact (it doubled the force
+    within 0.28 r of the node at 0.02 r overlap, 0.6 r at 0.1 r), and across a junction of
+    three rods, where the tip touches the node once and not once per rod (4 x the force right
+    under the node: three end caps and the node's touch)."""
+    sim, h = _tip_over(junction)
+    kn, d = sim.cp[0] * MAT.E, 2 * R - overlap * R
     for xp in np.linspace(-1.0, 1.0, 17) * R:
         sim.x[3] = [xp, -d]
         sim.x[4] = [xp, -d - h]
@@ -147,6 +161,8 @@ def test_contact_uniform_along_a_rod():
         sim.neighbors.build(sim.x)
         sim._evaluate(0.0)
         F = sim.f[3] + sim.f[4]
-        assert abs(np.linalg.norm(F) / (kn * 0.1 * R) - 1) < 1e-9, xp
+        assert abs(np.linalg.norm(F) / (kn * overlap * R) - 1) < 1e-9, xp
         assert abs(F[0]) < 1e-9 * abs(F[1]), xp
-        assert sim.contact_summary()["contacts"] == 1
+        assert np.abs(sim.f.sum(0)).max() < 1e-9 * abs(F[1])     # action and reaction
+        if not junction:
+            assert sim.contact_summary()["contacts"] == 1

@@ -99,6 +99,17 @@ def test_rod_contact_force_is_the_gradient_of_its_energy_at_a_joint(turn_deg):
     _assert_conservative(*_bent_rod_probe(np.radians(turn_deg)), np.random.default_rng(turn_deg))
 
 
+@pytest.mark.parametrize("turn_deg", [30, 120])
+def test_rod_contact_is_conservative_where_two_nodes_touch(turn_deg):
+    """The joint test with the probe turned up to 75 degrees from the radial direction, so
+    that its tip and the joint (or an end of the bent rod) lie at the edges of each other's
+    normal cones, where each node's touch of the other is weighted (1/2 each where both lie
+    deep in the other's cone, 0 for the one whose partner touches it between nodes): the
+    weights' force keeps the contact conservative."""
+    _assert_conservative(*_bent_rod_probe(np.radians(turn_deg)),
+                         np.random.default_rng(turn_deg + 1), tilt=np.radians(75))
+
+
 def test_rod_contact_is_conservative_in_a_crook_whose_flanks_have_different_distances():
     """The joint test at a 30 degree bend whose first flank's contact distance with the probe
     tip is cut by the rest rule (the tip's pristine position 1.5 r below that flank's middle)
@@ -155,28 +166,68 @@ def test_the_cut_probe_has_one_cut_pair(turn_deg):
     assert rest_distance(x0, 3, 0, 1, 0.4, 2 * R, rest)[0] == pytest.approx(rest * 1.5 * R)
 
 
-def _assert_conservative(sim, R, h, scale, rng, start=None):
+def _junction_probe(angles):
+    """Rods of two segments (length h each) leaving a junction at the origin (node 0) at
+    ``angles`` (rad), and the one-segment probe rod of :func:`_bent_rod_probe` (nodes 3, 4,
+    parked far away)."""
+    from spongemem.network import Network
+    R, h = 5e-5, 2.5e-4
+    # nodes 1, 2: a spare rod far away (the probe must be nodes 3, 4 for _joint_paths)
+    nodes = [[0.0, 0.0], [40 * h, 0.0], [40 * h, h], [0.0, 20 * h], [0.0, 20.5 * h]]
+    chain = [3, 4, 1, 2]
+    for a in angles:
+        u = np.array([np.cos(a), np.sin(a)])
+        nodes += [list(h * u), list(2 * h * u)]
+        chain += [0, len(nodes) - 2, len(nodes) - 1]
+    k = len(angles)
+    ptr = np.concatenate([[0, 2, 4], 4 + 3 * np.arange(1, k + 1)])
+    one = lambda v: np.full(k + 2, v)  # noqa: E731
+    net = Network(np.array(nodes), ptr, np.array(chain), one(R), one(1e6), one(0.3),
+                  one(1200.0), one(0.0), np.array([0, k]), np.arange(2, k + 2),
+                  np.zeros(k, np.int64), np.array([0]), 1e-3, 1e-3, 2 * R)
+    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
+                     gravity=0.0)
+    return sim, R, h, 0.5 * sim.cp[0] * 1e6 * R * R
+
+
+@pytest.mark.parametrize("angles_deg", [(0, 120, 240), (0, 90, 180), (0, 60, 200)])
+def test_rod_contact_is_conservative_round_a_junction(angles_deg):
+    """The joint test round a junction of three rods (a Y, a T and a skewed one): the probe
+    tip counts the junction node once, whichever of the rods it sees it through (the rods
+    that touch it at the node itself share the touch, the others give back their share of the
+    node's overlap), and the junction node's own touch of the tip weighs by how deep each lies
+    in the other's normal cone: both keep the energy continuous."""
+    _assert_conservative(*_junction_probe(np.radians(angles_deg)),
+                         np.random.default_rng(sum(angles_deg)), tilt=np.radians(75))
+
+
+def _assert_conservative(sim, R, h, scale, rng, start=None, tilt=0.0):
     """At least 10 of the joint paths touched, and on each the energy changed by the work of
-    the contact force within 1e-2 x k_n r^2/2."""
-    worst, touched = _joint_paths(sim, R, h, scale, rng, start)
+    the contact force within 2e-3 x k_n r^2/2 (all the joint tests measure at most 2e-4, the
+    trapezoid rule over the kinks of the penalty; leaving out the force of the node-node
+    weights gives 3e-3 to 1.3e-2)."""
+    worst, touched = _joint_paths(sim, R, h, scale, rng, start, tilt)
     assert touched >= 10
-    assert worst < 1e-2
+    assert worst < 2e-3
 
 
-def _joint_paths(sim, R, h, scale, rng, start=None):
+def _joint_paths(sim, R, h, scale, rng, start=None, tilt=0.0):
     """Worst |dE - F.dx| / scale over 100 random straight paths (length r) of the probe tip
-    (its tail h / 2 further out) near the joint at the origin, starting at ``start(rng)``
-    (default anywhere within 2.2 r), and how many paths touched."""
+    (its tail h / 2 further out, turned from the radial direction by a random angle of up to
+    ``tilt`` rad) near the joint at the origin, starting at ``start(rng)`` (default anywhere
+    within 2.2 r), and how many paths touched."""
     worst, touched = 0.0, 0
     for _ in range(100):
         p0 = rng.uniform(-2.2 * R, 2.2 * R, 2) if start is None else start(rng)
         d = rng.normal(size=2)
         d *= R / np.linalg.norm(d)
+        th = rng.uniform(-tilt, tilt)
+        turn = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
         E, F, P, deep = [], [], [], False
         for s in np.linspace(0.0, 1.0, 81):
             p = p0 + s * d
             sim.x[3] = p
-            sim.x[4] = p + 0.5 * h * p / np.linalg.norm(p)
+            sim.x[4] = p + 0.5 * h * turn @ p / np.linalg.norm(p)
             sim.xp[:] = sim.x
             sim.neighbors.build(sim.x)
             sim._evaluate(0.0)

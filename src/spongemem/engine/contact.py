@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from spongemem.engine.cone import pair_weight
 from spongemem.engine.geometry import point_rect, point_seg_offset, point_seg_param
 from spongemem.engine.jit import kernel
 from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
@@ -15,6 +16,8 @@ E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK,
 
 # contact parameter vector
 CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD, CP_REST = range(7)
+# width of the ramp of a node's depth in another node's normal cone, in sums of the radii
+CONE_RAMP = 0.25
 
 
 @kernel(inline="always")
@@ -162,33 +165,56 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, d
 
 
 @kernel(inline="always")
-def _concave_corner(x, x0, n, d, cap, rest, kn, fb, st):
-    """Take the joint d of two segments out once where node n has an interior closest point on
-    both (inclusion-exclusion of the two capsules' overlap): the energy then stays continuous,
-    and C1, where n's closest point on one of them moves onto the joint. Elastic normal part
-    only: the two flank contacts carry the friction and damping. ``rest`` is 0 where neither
-    entry can be cut (the distance is then ``cap``)."""
+def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
+    """Take ``frac`` of node n's elastic overlap energy with node d out (inclusion-exclusion
+    of capsules that share the node d), with its force. ``rest`` is 0 where no entry of the
+    pair can be cut (the distance is then ``cap``). Elastic normal part only: the contacts
+    that are counted carry the friction and damping.
+
+    Used where n has an interior closest point on both segments at a joint (the crook of a
+    bend, ``frac`` = 1), and at a junction where p of the rods meeting at d are in n's row
+    (``frac`` = 1 - 1/p from each): the energy then stays continuous, and C1, where n's
+    closest point on one of the segments moves onto d, and a node above a junction touches
+    it once, not once per rod."""
     dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
     dist = math.sqrt(dx * dx + dy * dy)
     if dist >= cap or dist == 0.0:
         return
     dc = cap
-    if rest > 0.0:          # one of the two entries may be cut
+    if rest > 0.0:          # one of the entries may be cut
         dc = rest_distance(x0, n, d, d, 0.0, cap, rest)[0]
         if dist >= dc:
             return
     delta = dc - dist
-    fx, fy = kn * delta * dx / dist, kn * delta * dy / dist
+    fx, fy = frac * kn * delta * dx / dist, frac * kn * delta * dy / dist
     fb[n, 0] -= fx
     fb[n, 1] -= fy
     fb[d, 0] += fx
     fb[d, 1] += fy
-    st[E_CN] -= 0.5 * kn * delta * delta
+    st[E_CN] -= 0.5 * frac * kn * delta * delta
+
+
+@kernel(inline="always")
+def _rod_end(seg_next, j, end):
+    """True if segment j ends its rod at its node ``end`` (0: start, 1: end)."""
+    if end == 1:
+        return seg_next[j] < 0
+    return j == 0 or seg_next[j - 1] != j
+
+
+@kernel(inline="always")
+def _star_in_row(seg, nb_j, lo, hi, c):
+    """How many segments of the row nb_j[lo:hi] meet at node c."""
+    p = 0
+    for u in range(lo, hi):
+        if seg[nb_j[u], 0] == c or seg[nb_j[u], 1] == c:
+            p += 1
+    return p
 
 
 @kernel()
-def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, x0, hist_xi,
-                      hist_st, cp, fb, lo, hi, st, dt):
+def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_ptr, nb_j, nb_p,
+                      x0, hist_xi, hist_st, cp, fb, lo, hi, st, dt):
     """Rod-rod contacts of nodes lo..hi.
 
     In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
@@ -197,16 +223,26 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
     interior, and at every convex corner of the piece once (its end caps included): a node
     sliding round a corner keeps its contact, and a node in the crook of a bend touches both
     sides (taking only the closest segment of the piece flips the normal between the two there,
-    and FIRE chatters). Every node counts its own touches (the symmetric two-pass rule): a
-    touch of two nodes (corner against corner or end cap) is counted from both, and each node's
-    contact energy is continuous in the positions, so the sum is. A rule that handed a
-    node-node touch to one of the two nodes jumped by the other's overlap energy where a node's
-    closest point left a segment for the other node while that node still touched the first
-    rod between nodes (the joint tests of ``tests/test_energy.py``, and FIRE chatter in
-    frictionless packings beside junctions). The tangential spring moves with the contact
-    round a corner. Where n has interior closest points on both segments at a joint (the crook
-    of a bend) the joint's overlap is taken out once, so that the energy stays continuous there.
-    Contact distances follow the material points (:func:`rest_distance`).
+    and FIRE chatters). Where n has interior closest points on both segments at a joint the
+    joint's overlap is taken out once, so that the energy stays continuous there.
+
+    n's contact energy with the rods near it is that of the union of their capsules: the sum
+    over the segments less, at every node shared by k of them, k - 1 times the node's own
+    overlap. Inside a rod that is the corner rule above; at a junction met by p rods in n's
+    row, each rod whose closest point to n is the junction node shares that touch (weight 1/p,
+    friction included) and each other one gives back 1 - 1/p of the node's overlap (a tip on
+    a junction of three rods felt 4 x the force of one contact).
+
+    Every node counts its own touches (the symmetric two-pass rule), and each node's contact
+    energy is continuous in the positions, so the sum is. A touch of two nodes, where each
+    lies in the other's normal cone, would so count twice: it is weighted by how deep each
+    lies in the other's cone (:func:`~spongemem.engine.cone.pair_weight`), with the force of the weight's gradient.
+    (A rule that handed a node-node touch to one of the two nodes jumped by the other's
+    overlap energy where a node's closest point left a segment for the other node while that
+    node still touched the first rod between nodes: the joint tests of
+    ``tests/test_energy.py``, and FIRE chatter in frictionless packings beside junctions.)
+    The tangential spring moves with the contact round a corner. Contact distances follow
+    the material points (:func:`rest_distance`).
     """
     ktr, mus, muk, gfrac, rest = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD], cp[CP_REST]
     for n in range(lo, hi):
@@ -216,6 +252,12 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
             continue
         i = owner[n]
         xn, yn = x[n, 0], x[n, 1]
+        # n's rod neighbours, which bound its normal cone (a junction has none)
+        nk1, nk2 = -1, -1
+        if deg[n] == 1.0:
+            nk1 = seg[i, 0] if seg[i, 1] == n else seg[i, 1]
+        elif deg[n] == 2.0 and seg[i, 1] == n and seg_next[i] >= 0:
+            nk1, nk2 = seg[i, 0], seg[seg_next[i], 1]
         while e < e1:
             r0 = seg_rod[nb_j[e]]
             f = e + 1
@@ -224,6 +266,7 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
             # one contact per segment whose closest point is interior, one per convex corner
             # (counted from the segment before it), a piece's end caps once: continuous in
             # the positions, and a node in the crook of a bend touches both sides
+            at_start, at_end = False, False     # n touches a junction at the piece's ends
             t_next = point_seg_param(xn, yn, x[seg[nb_j[e], 0], 0], x[seg[nb_j[e], 0], 1],
                                      x[seg[nb_j[e], 1], 0], x[seg[nb_j[e], 1], 1])
             for q in range(e, f):
@@ -234,9 +277,10 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
                 if q + 1 < f and t < 1.0 and t_next > 0.0:
-                    _concave_corner(x, x0, n, d, min(abs(nb_p[q, NB_DC]), abs(nb_p[q + 1, NB_DC])),
-                                    rest if nb_p[q, NB_DC] < 0.0 or nb_p[q + 1, NB_DC] < 0.0
-                                    else 0.0, nb_p[q, NB_KN], fb, st)
+                    _node_overlap_out(x, x0, n, d,
+                                      min(abs(nb_p[q, NB_DC]), abs(nb_p[q + 1, NB_DC])),
+                                      rest if nb_p[q, NB_DC] < 0.0 or nb_p[q + 1, NB_DC] < 0.0
+                                      else 0.0, nb_p[q, NB_KN], 1.0, fb, st)
                 if t <= 0.0 and q > e:
                     active = False          # the corner at c belongs to the segment before
                 elif t >= 1.0 and q + 1 < f:
@@ -244,7 +288,7 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
                 else:
                     active = True
                 cap = abs(nb_p[q, NB_DC])
-                dcq, dcdt = cap, 0.0
+                dcq, dcdt, d2 = cap, 0.0, 0.0
                 if active:
                     dx = xn - x[c, 0] - t * (x[d, 0] - x[c, 0])
                     dy = yn - x[c, 1] - t * (x[d, 1] - x[c, 1])
@@ -270,9 +314,47 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, 
                     hist_xi[q + 1] = 0.0
                     hist_st[q + 1] = 0
                 kn = nb_p[q, NB_KN]
-                _node_seg(x, xp, v, n, c, d, t, q, i, j, kn, ktr * kn, nb_p[q, NB_GN],
-                          nb_p[q, NB_GT], mus, muk, dcq, dcdt, gfrac, hist_xi, hist_st, fb,
-                          st, dt, min(seg_r[i], seg_r[j]))
+                w = 1.0
+                if t >= 1.0 and (q + 1 < f or deg[d] == 1.0):    # n touches the node d
+                    dd = dcq - math.sqrt(d2)
+                    w = pair_weight(x, n, d, c, seg[nb_j[q + 1], 1] if q + 1 < f else -1,
+                                     nk1, nk2, CONE_RAMP * cap, 0.5 * kn * dd * dd, fb)
+                elif t <= 0.0 and deg[c] == 1.0:                  # n touches the free end c
+                    dd = dcq - math.sqrt(d2)
+                    w = pair_weight(x, n, c, d, -1, nk1, nk2, CONE_RAMP * cap,
+                                     0.5 * kn * dd * dd, fb)
+                elif t <= 0.0 and q == e and _rod_end(seg_next, j, 0):   # the junction c
+                    w = 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, c)
+                    at_start = True
+                elif t >= 1.0 and _rod_end(seg_next, j, 1):               # the junction d
+                    w = 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, d)
+                    at_end = True
+                if w <= 0.0:        # the touch is the other node's
+                    if hist_st[q] != 0:
+                        hist_xi[q] = 0.0
+                        hist_st[q] = 0
+                    continue
+                _node_seg(x, xp, v, n, c, d, t, q, i, j, w * kn, w * ktr * kn,
+                          w * nb_p[q, NB_GN], w * nb_p[q, NB_GT], mus, muk, dcq, dcdt, gfrac,
+                          hist_xi, hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
+            # A junction c at an end of the piece, met by p rods in n's row: its node counts
+            # once, not once per rod (the union of the capsules: the sum over the segments
+            # less p - 1 times the node). Each rod whose touch is c itself weighs 1/p (above),
+            # and each whose closest point is elsewhere gives back 1 - 1/p of c's overlap.
+            for end in range(2):
+                u = e if end == 0 else f - 1
+                jq = nb_j[u]
+                c = seg[jq, end]
+                if (at_start if end == 0 else at_end) or deg[c] < 2.0 \
+                        or not _rod_end(seg_next, jq, end):
+                    continue
+                cap = abs(nb_p[u, NB_DC])
+                if (xn - x[c, 0]) ** 2 + (yn - x[c, 1]) ** 2 >= cap * cap:
+                    continue
+                p = _star_in_row(seg, nb_j, nb_ptr[n], e1, c)
+                if p > 1:
+                    _node_overlap_out(x, x0, n, c, cap, rest if nb_p[u, NB_DC] < 0.0 else 0.0,
+                                      nb_p[u, NB_KN], 1.0 - 1.0 / p, fb, st)
             e = f
 
 

@@ -126,8 +126,8 @@ def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
     nlo, nhi = (N * c) // C, (N * (c + 1)) // C
     _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
     _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
-    node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, owner, nb_ptr, nb_j, nb_p, x0, hist_xi,
-                      hist_st, cp, fb, nlo, nhi, st, dt)
+    node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_ptr, nb_j, nb_p,
+                      x0, hist_xi, hist_st, cp, fb, nlo, nhi, st, dt)
     _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, nlo, nhi, st, dt)
     if ind.shape[0] > 0:
         _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
