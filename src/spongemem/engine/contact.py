@@ -164,7 +164,7 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, d
         st[MAX_OVL] = ovl
 
 
-@kernel(inline="always")
+@kernel()
 def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
     """Take ``frac`` of node n's elastic overlap energy with node d out (inclusion-exclusion
     of capsules that share the node d), with its force. ``rest`` is 0 where no entry of the
@@ -175,7 +175,8 @@ def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
     bend, ``frac`` = 1), and at a junction where p of the rods meeting at d are in n's row
     (``frac`` = 1 - 1/p from each): the energy then stays continuous, and C1, where n's
     closest point on one of the segments moves onto d, and a node above a junction touches
-    it once, not once per rod."""
+    it once, not once per rod. Not inlined (its callers test the distance first): each
+    inlined copy made the contact kernel take seconds longer to compile."""
     dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
     dist = math.sqrt(dx * dx + dy * dy)
     if dist >= cap or dist == 0.0:
@@ -276,7 +277,8 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
                 if q + 1 < f:
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
-                if q + 1 < f and t < 1.0 and t_next > 0.0:
+                if q + 1 < f and t < 1.0 and t_next > 0.0 and \
+                        (xn - x[d, 0]) ** 2 + (yn - x[d, 1]) ** 2 < nb_p[q, NB_DC] ** 2:
                     _node_overlap_out(x, x0, n, d,
                                       min(abs(nb_p[q, NB_DC]), abs(nb_p[q + 1, NB_DC])),
                                       rest if nb_p[q, NB_DC] < 0.0 or nb_p[q + 1, NB_DC] < 0.0
