@@ -143,6 +143,40 @@ def _tip_over(junction):
                       gravity=0.0), h
 
 
+@pytest.mark.parametrize("turn_deg", [40, 90, 120])
+def test_two_corners_touch_once(turn_deg):
+    """Two rods bent by ``turn_deg`` at an interior node, convex sides facing, the two nodes
+    pressed together with an overlap of 0.1 r: each lies deep in the other's normal cone, both
+    count the touch, and the weights share it out (1/2 each) to exactly one contact's force
+    along the line of the nodes (a cone of an interior node taken for none dropped both
+    touches: no force at all, and overlaps of 0.65 r in the demo's packing). Below a bend of
+    about 30 degrees the nodes are no longer deep in each other's (narrow) cones at this
+    distance, and the two touches weigh more than one together (at a straight rod, 2)."""
+    from spongemem.network import Network
+    h, th = 2.5e-4, np.radians(180 - turn_deg) / 2
+    u = h * np.array([np.sin(th), -np.cos(th)])
+    d = 2 * R - 0.1 * R
+    nodes = np.array([[-u[0], u[1]], [0.0, 0.0], [u[0], u[1]],
+                      [-u[0], d - u[1]], [0.0, d], [u[0], d - u[1]]])
+    one = lambda val: np.full(2, val)  # noqa: E731
+    apart = nodes + np.repeat([[0.0, 0.0], [0.0, 10 * R]], 3, axis=0)  # pristine: clear
+    net = Network(apart, np.array([0, 3, 6]), np.arange(6), one(R), one(MAT.E), one(0.3),
+                  one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
+                  np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
+    sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
+                     gravity=0.0)
+    sim.x[:] = nodes
+    sim.xp[:] = sim.x
+    sim.neighbors.build(sim.x)
+    sim._evaluate(0.0)
+    kn = sim.cp[0] * MAT.E
+    F = sim.f[3:].sum(0)
+    assert abs(F[1] / (kn * 0.1 * R) - 1) < 1e-9
+    assert abs(F[0]) < 1e-9 * F[1]
+    assert sim.energies()["contact_normal"] == pytest.approx(0.5 * kn * (0.1 * R) ** 2,
+                                                             rel=1e-9)
+
+
 @pytest.mark.parametrize("overlap", [0.02, 0.1])
 @pytest.mark.parametrize("junction", [False, True])
 def test_contact_uniform_along_a_rod(junction, overlap):

@@ -63,7 +63,7 @@ def test_plastic_state_keeps_the_dent(plastic):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.33 and 0.33 "
+@pytest.mark.xfail(strict=True, reason="with rod-rod mu = 0 the dent is still 0.33 and 0.31 "
                    "of I_c on this narrow sample (punch 3 l between plates 4 l apart), held by "
                    "the plates' and floor's friction (the next test)")
 def test_friction_is_the_cause(tmp_path, plastic):

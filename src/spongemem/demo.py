@@ -103,17 +103,21 @@ change showed:
 
 - **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
   2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
-  than the initial slope (claim 8 fails there; 7.0x quasi-statically). So the summary's
+  than the initial slope (claim 8 fails there; 7.1x quasi-statically). So the summary's
   compression observables and claim 8 come from a quasi-static compression when the run has
   one as deep as its deepest rate one (here the erase check's).
-- **Re-compression after a release.** After a release the network is back within 4e-4 to
-  3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
-  first compression's within 0.004 l (RMS) at I_n = 0.05 and 0.006 l quasi-statically, and
-  the fluctuations of the fresh loading curve correlate with the first by 0.99 and 1.00.
-  Before the contact distances followed the material points (session 8) the rate
-  re-compression was chaotic (0.10-0.11 l, correlation 0.27), so the demo's erase check
-  runs quasi-statically; there it gives 0.009, 0.085 and 0.042 l and correlations of 0.99,
-  0.99 and 0.51 over seeds 1-3 (seed table below).
+- **Re-compression after a release.** After a release the network is back within 5e-4 to
+  3e-3 l of the pristine one. Re-compressed, it can buckle into the first compression's
+  pattern or into another one: in the motion study the re-compressed surface matches the
+  first compression's within 0.004 l (RMS) at I_n = 0.05 and 0.005 l with a rate compression
+  and quasi-static indentation, with loading-curve fluctuations correlating by 0.99 and 0.96,
+  but the all-quasi-static run re-buckled differently (0.13 l, correlation -0.87; in session
+  8 it matched, 0.006 l and 1.00). The demo's erase check (quasi-static, from a reset) gives
+  0.002-0.007 l and correlations of 1.00 over seeds 1-3 (seed table below). Before the
+  contact distances followed the material points (session 8) the rate re-compression was
+  chaotic (0.10-0.11 l, correlation 0.27). A sample this close to a symmetric honeycomb
+  starts its compression at a bifurcation, so which pattern a re-compression picks is
+  decided by perturbations as small as the residual of a release.
 - **In 2D the grip needs a rate indentation into a rate-compressed sample, and not every one
   gives it.** The flat punch's return force went negative only there: -0.72, 0 and 0 mN in
   the demo over seeds 1-3 and -0.74 mN in the motion study. The motion study's
@@ -129,37 +133,40 @@ change showed:
   are single realizations near the threshold. At gamma = 0.8 three of four points stop on
   the pass-through guard during the indentation (the fourth grips, -1.2 mN, with the punch
   at 450 mN).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.134, 0.131, 0.158 (P2 to 2, 2.5 and
-  3 l), and 0.014, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
-  0.322, 0.362, 0.321, and 0.007, 0.003. Single runs of this buckled packing scatter by
-  about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.083, 0.167, 0.185 (P2 to 2, 2.5 and
+  3 l; claim 2 misses 0.1 at 2 l), and 0.011, 0.046 with rod-rod mu = 0 (claim 3 misses
+  0.03 at 3 l). At the rate: 0.100, 0.394, 0.324, and 0.008, 0.006. Single runs of this
+  buckled packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
   alone give 0.2-1.1 (with errors of 0.9-2.4) over their factor 1.5 in I_c (motion study).
   The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
-  motions: at the rate alpha = 2.44, 2.47, 2.32, at or just above the top of the paper's
-  1.6-2.4 (before the session-8 contact distances: 2.07, 1.96, 1.95), quasi-statically
-  3.79, 3.61, 1.66. Quasi-static loops to 1 l are nearly closed on seeds 1 and 2 (31 and
-  88 nJ against 516 and 407 nJ at the rate, I_d/I_c <= 0.07): that packing answers a
-  shallow punch elastically and yields from about 2 l, so over 1-3 l its exponent measures
-  the onset of yield; on seed 3 it yields from the start (578 nJ, I_d/I_c = 0.42) and the
-  exponent is 1.66. The paper's 1-18 mm are 2-36 rod lengths, far beyond such an onset;
-  whether the quasi-static exponent falls towards 2 at depths of many l was not tested (the
-  demo's sample is 7.5 l high).
-- **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
-  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  5-9 % and stays below it before on all three seeds quasi-statically, and on none at
-  I_n = 0.05 (join errors 9, 15, 31 %; on seed 1 the reload rises above a dip of the
-  envelope before). Over the four realizations of this study so far (the engine's rounding
-  changed twice, the contact distances once) that is twelve of twelve quasi-statically and
-  two of twelve at the rate. The envelope is steep there (20-30 mN/mm) and fluctuates by
-  about 30 % from rod to rod, so a shift of the reload by l/5 in depth is 20 % in force;
-  presumably a punch moving at a constant rate leaves the packing shifted by that much (not
+  motions: at the rate alpha = 2.36, 2.47, 2.35, inside or just above the top of the paper's
+  1.6-2.4 (2.44, 2.47, 2.32 in session 8; 2.07, 1.96, 1.95 before the session-8 contact
+  distances), quasi-statically 3.90, 3.19, 1.64. Quasi-static loops to 1 l are nearly closed
+  on seeds 1 and 2 (29 and 88 nJ against 515 and 406 nJ at the rate, I_d/I_c <= 0.07): that
+  packing answers a shallow punch elastically and yields from about 2 l, so over 1-3 l its
+  exponent measures the onset of yield; on seed 3 it yields from the start (562 nJ,
+  I_d/I_c = 0.34) and the exponent is 1.64. The paper's 1-18 mm are 2-36 rod lengths, far
+  beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
+  l was not tested (the demo's sample is 7.5 l high).
+- **Return-point memory (claim 9) is marginal in this packing, and more often met
+  quasi-statically.** Over network seeds 1-3 (return-point study table) the reload of P2
+  cycle n meets the pristine envelope at I_c^(n-1) within 5 % and stays below it before on
+  seed 2 quasi-statically; on seed 3 it joins within 8 % but rises above the envelope before,
+  on seed 1 it misses by 24 %. At I_n = 0.05 the join errors are 16-32 % and no reload stays
+  below. Over the five realizations of this study so far (the engine's rounding changed
+  twice, the contact distances once, the counting of junction and node-node touches once)
+  that is thirteen of fifteen quasi-statically and two of fifteen at the rate; the two
+  quasi-static misses are both in this realization, after the session-9 contact change (a
+  junction counted once, not once per rod). The envelope is steep there (20-30 mN/mm) and fluctuates by about 30 % from rod to
+  rod, so a shift of the reload by l/5 in depth is 20 % in force; presumably a punch moving
+  at a constant rate leaves the packing shifted by that much (not
   examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold there in the
-  motion study, a quasi-static plastic P2 loses claims 3 and 4 and costs about 50 s more,
+  motion study, a quasi-static plastic P2 loses claims 2, 3 and 4 and costs about 50 s more,
   beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
-  surface after the deepest cycle can also end above the reference (I_d/I_c = -0.16 on
+  surface after the deepest cycle can also end above the reference (I_d/I_c = -0.17 on
   seed 2), as if the punch unlocked a packing that then expands upward; not examined
   further.
 
@@ -171,26 +178,30 @@ The demo config with network seed 1 (the default), 2 and 3, one run each
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
 | 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.32, 0.36, 0.32 | 0.30, 0.38, 0.39 | 0.15, 0.15, 0.15 |
-| 3 mu = 0 I_d/I_c | 0.007, 0.003 | 0.33, 0.22 | 0.17, 0.13 |
-| 4 min F_ind (mN) | -0.72 | 0 | 0 |
-| 5 surface RMS, dent left, correlation | 0.009 l, -2 %, 0.99 | 0.085 l, -12 %, 0.99 | 0.042 l, -6 %, 0.51 |
-| 6 alpha (P1 loops, 1-3 l) | 2.43 +- 0.05 | 2.50 +- 0.07 | 2.28 +- 0.13 |
-| 8 plateau slope ratio | 7.0 | 14.2 | 18.3 |
-| 9 join error, below before | 9 %, no | 15 %, yes | 28 %, yes |
+| 2 plastic I_d/I_c | 0.10, 0.39, 0.34 | 0.33, 0.36, 0.37 | 0.14, 0.14, 0.15 |
+| 3 mu = 0 I_d/I_c | 0.008, 0.006 | 0.33, 0.23 | -0.15, 0.33 |
+| 4 min F_ind (mN) | -0.78 | 0 | 0 |
+| 5 surface RMS, dent left, correlation | 0.002 l, -0 %, 1.00 | 0.007 l, -2 %, 1.00 | 0.002 l, -1 %, 1.00 |
+| 6 alpha (P1 loops, 1-3 l) | 2.36 +- 0.11 | 2.50 +- 0.12 | 2.27 +- 0.14 |
+| 7 D elastic, plastic (mm) | 0.31, 0.17 (unconstrained) | 0.30, 0.22 | 0.29, 0.22 |
+| 8 plateau slope ratio | 7.1 | 14.1 | 18.5 |
+| 9 join error, below before | 32 %, no | 15 %, yes | 30 %, yes |
 
-Claims 1, 2 and 8 hold on all three seeds, claim 5 on two, claims 3, 4 and 6 on one (alpha
-2.43 on seed 1 is 0.03 above the paper's range). Claim 3 fails on seeds 2 and 3 because the
-frictionless packing keeps dents as large as the frictional ones, and what holds them is
-the plates' and floor's friction: the same control (rod-rod mu = 0, compressed to 0.6) with
-every body's friction switched off after the compression springs back (I_d/I_c = -0.006,
+Claims 1, 2, 5 and 8 hold on all three seeds, claim 6 on two (alpha 2.50 on seed 2 is 0.1
+above the paper's range), claims 3 and 4 on one. Claim 7 fails on all three for want of
+free surface (1.5-1.7 D beside the punch against the 5 D asked for), although on seeds 2
+and 3 the plastic D is below the elastic one by more than its error (the localisation study
+below measures D on a wide sample). Claim 3 fails on seeds 2 and 3 because the frictionless
+packing keeps dents as large as the frictional ones, and what held them in session 8 was the
+plates' and floor's friction: the same control (rod-rod mu = 0, compressed to 0.6) with
+every body's friction switched off after the compression sprang back (I_d/I_c = -0.006,
 -0.004 on seed 2; -0.005, -0.003 on seed 3), while with only the punch's friction off it
-keeps 0.18, 0.28 (seed 2). The demo's control keeps the bodies' friction (with frictionless
-plates the sample slides along them and re-buckles, a different experiment: F_max is
-1.8-2.3 mN against 3.9-12.8 mN with the plates' friction), so on this narrow sample, plates 1.5 l from the punch's edges, a dent
-can be held by the friction at the plates through an otherwise frictionless network. The
-paper's block model has only rod-rod friction. Claim 9 fails on all three at the rate (see
-above); claim 7 on all three (below).
+kept 0.18, 0.28 (seed 2); not re-measured after the session-9 contact change. The demo's
+control keeps the bodies' friction (with frictionless plates the sample slides along them
+and re-buckles, a different experiment), so on this narrow sample, plates 1.5 l from the
+punch's edges, a dent can be held by the friction at the plates through an otherwise
+frictionless network. The paper's block model has only rod-rod friction. Claim 9 fails on
+all three at the rate (see above).
 
 **Rounding and the contact distances.** Since session 6 networks of 400 nodes or more step
 in two work chunks on two threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo

@@ -257,8 +257,11 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
         nk1, nk2 = -1, -1
         if deg[n] == 1.0:
             nk1 = seg[i, 0] if seg[i, 1] == n else seg[i, 1]
-        elif deg[n] == 2.0 and seg[i, 1] == n and seg_next[i] >= 0:
-            nk1, nk2 = seg[i, 0], seg[seg_next[i], 1]
+        elif deg[n] == 2.0:     # inside a rod (owner: the segment n starts, if any)
+            if seg[i, 0] == n and i > 0 and seg_next[i - 1] == i:
+                nk1, nk2 = seg[i - 1, 0], seg[i, 1]
+            elif seg[i, 1] == n and seg_next[i] >= 0:
+                nk1, nk2 = seg[i, 0], seg[seg_next[i], 1]
         while e < e1:
             r0 = seg_rod[nb_j[e]]
             f = e + 1
