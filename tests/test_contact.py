@@ -143,6 +143,29 @@ def _tip_over(junction):
                       gravity=0.0), h
 
 
+def test_friction_on_a_junction_is_continuous():
+    """A rod tip pressed on a T junction (0.1 r overlap) and shifted sideways by 1e-4 r since
+    the last evaluation: the tangential spring force is that of one contact, k_t du, right
+    over the junction node (three rods share the touch, 1/3 each) and just beside it (one rod
+    touches between nodes and gives back 2/3 of the node's overlap; its friction weighs the
+    same share less). Without that share its spring made the force jump to 5/3 k_t du."""
+    from spongemem.engine.contact import CP_MUK, CP_MUS
+    sim, h = _tip_over(True)
+    sim.cp[CP_MUS] = sim.cp[CP_MUK] = 0.5
+    kn, d, du = sim.cp[0] * MAT.E, 2 * R - 0.1 * R, 1e-4 * R
+    for xp in (0.0, -1e-6 * R, 1e-6 * R):
+        sim.x[3] = [xp, -d]
+        sim.x[4] = [xp, -d - h]
+        sim.neighbors.build(sim.x)
+        sim.neighbors.xi[:] = 0.0
+        sim.neighbors.st[:] = 0
+        sim.xp[:] = sim.x
+        sim.xp[3:5, 0] -= du
+        sim._evaluate(0.0)
+        Ft = (sim.f[3] + sim.f[4])[0]
+        assert Ft == pytest.approx(-sim.cp[1] * kn * du, rel=1e-3), xp
+
+
 @pytest.mark.parametrize("turn_deg", [40, 90, 120])
 def test_two_corners_touch_once(turn_deg):
     """Two rods bent by ``turn_deg`` at an interior node, convex sides facing, the two nodes

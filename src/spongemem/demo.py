@@ -71,8 +71,9 @@ rod-rod contact rule, which took only the closest segment of a rod: its force fl
 direction in the crook of a bend, FIRE chattered there, and the frictionless controls kept
 spurious dents. Since the fix (every segment with an interior closest point, and convex
 corners once) the demo's frictionless control springs back on seed 1 (claim 3 holds on it),
-and the contact distances follow the material points since session 8 (below); the table is
-kept as the record of the choice:
+the contact distances follow the material points since session 8, and junctions and
+touches of two nodes count once since session 9 (below); the table is kept as the record of
+the choice:
 
 | network | indenter | mu = 0.5 | mu = 0 |
 |---|---|---|---|
@@ -107,68 +108,67 @@ change showed:
   compression observables and claim 8 come from a quasi-static compression when the run has
   one as deep as its deepest rate one (here the erase check's).
 - **Re-compression after a release.** After a release the network is back within 5e-4 to
-  3e-3 l of the pristine one. Re-compressed, it can buckle into the first compression's
-  pattern or into another one: in the motion study the re-compressed surface matches the
-  first compression's within 0.004 l (RMS) at I_n = 0.05 and 0.005 l with a rate compression
-  and quasi-static indentation, with loading-curve fluctuations correlating by 0.99 and 0.96,
-  but the all-quasi-static run re-buckled differently (0.13 l, correlation -0.87; in session
-  8 it matched, 0.006 l and 1.00). The demo's erase check (quasi-static, from a reset) gives
-  0.002-0.007 l and correlations of 1.00 over seeds 1-3 (seed table below). Before the
-  contact distances followed the material points (session 8) the rate re-compression was
-  chaotic (0.10-0.11 l, correlation 0.27). A sample this close to a symmetric honeycomb
-  starts its compression at a bifurcation, so which pattern a re-compression picks is
-  decided by perturbations as small as the residual of a release.
-- **In 2D the grip needs a rate indentation into a rate-compressed sample, and not every one
-  gives it.** The flat punch's return force went negative only there: -0.72, 0 and 0 mN in
-  the demo over seeds 1-3 and -0.74 mN in the motion study. The motion study's
-  rate-compressed sample indented quasi-statically gave 0, and so did the quasi-static
-  sample: the grip, and most of the stiffness of the plastic loops, belong to the packing
-  that a rate compression leaves and to the punch's motion through it. Presumably the drag
-  of the moving sample compacts it from the plates inward; this was not tested. A
-  quasi-static 2D sample shows no grip, which leaves it to the 3D networks, as the issue
-  foresaw. Round indenters on rate-compressed samples (grip study, 10 x 4 network,
-  gamma = 0.6) grip at R = 0.375 mm (-0.12 mN with indenter mu = 0.5, -0.31 mN with mu = 2),
-  not at R = 0.75 mm, and slightly when withdrawn at I_n = 0.01 (-0.03 mN); the previous
-  realization of the same grid had it the other way round (R = 0.75 mm gripped), so these
-  are single realizations near the threshold. At gamma = 0.8 three of four points stop on
-  the pass-through guard during the indentation (the fourth grips, -1.2 mN, with the punch
-  at 450 mN).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.083, 0.167, 0.185 (P2 to 2, 2.5 and
-  3 l; claim 2 misses 0.1 at 2 l), and 0.011, 0.046 with rod-rod mu = 0 (claim 3 misses
-  0.03 at 3 l). At the rate: 0.100, 0.394, 0.324, and 0.008, 0.006. Single runs of this
-  buckled packing scatter by about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
+  3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
+  first compression's within 0.003 l (RMS) at I_n = 0.05, 0.002 l quasi-statically and
+  0.007 l with a rate compression and quasi-static indentation, and the fluctuations of the
+  fresh loading curve correlate with the first by 1.00, 0.98 and 1.00. Before the contact
+  distances followed the material points (session 8) the rate re-compression was chaotic
+  (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically; there
+  its surface matches within 0.002-0.05 l over seeds 1-3, but the fluctuations correlate by
+  only 0.63 and 0.83 on seeds 1 and 2 (0.99 on seed 3; seed table below): the same packing,
+  within 0.003 l, need not repeat its loading curve's fluctuations (which contacts stick
+  and slip), and why on those seeds was not traced.
+- **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
+  punch's return force went negative only on samples compressed at the rate: -0.74, 0 and
+  0 mN in the demo over seeds 1-3, -0.74 mN in the motion study at the rate and -1.59 mN
+  there with the same rate-compressed sample indented quasi-statically (0 in session 8);
+  the quasi-static sample gave 0. The grip, and most of the stiffness of the plastic loops,
+  belong to the packing that a rate compression leaves. Presumably the drag of the moving
+  sample compacts it from the plates inward; this was not tested. A quasi-static 2D sample
+  shows no grip, which leaves it to the 3D networks, as the issue foresaw. Round indenters
+  on rate-compressed samples (grip study, 10 x 4 network) grip at gamma = 0.6 with R =
+  0.375 mm (-0.12 mN with indenter mu = 0.5, -0.31 mN with mu = 2), not at R = 0.75 mm,
+  and slightly when withdrawn at I_n = 0.01 (-0.03 mN); earlier realizations of the same
+  grid had it the other way round, so these are single realizations near the threshold.
+  At gamma = 0.8 all four points stop on the pass-through guard (two centrelines within
+  30 % of their contact distance; three of four in session 8, when a junction and a touch
+  of two nodes counted several times and held the packing apart more stiffly).
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.131, 0.128, 0.148 (P2 to 2, 2.5 and
+  3 l), and 0.011, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+  0.327, 0.372, 0.323, and 0.007, 0.002. Single runs of this buckled packing scatter by
+  about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
-  alone give 0.2-1.1 (with errors of 0.9-2.4) over their factor 1.5 in I_c (motion study).
+  alone give 0.3-1.4 (with errors of 0.7-2.4) over their factor 1.5 in I_c (motion study).
   The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
-  motions: at the rate alpha = 2.36, 2.47, 2.35, inside or just above the top of the paper's
+  motions: at the rate alpha = 2.47, 2.47, 2.33, at or just above the top of the paper's
   1.6-2.4 (2.44, 2.47, 2.32 in session 8; 2.07, 1.96, 1.95 before the session-8 contact
-  distances), quasi-statically 3.90, 3.19, 1.64. Quasi-static loops to 1 l are nearly closed
-  on seeds 1 and 2 (29 and 88 nJ against 515 and 406 nJ at the rate, I_d/I_c <= 0.07): that
+  distances), quasi-statically 3.86, 4.18, 1.68. Quasi-static loops to 1 l are nearly closed
+  on seeds 1 and 2 (29 and 90 nJ against 500 and 406 nJ at the rate, I_d/I_c <= 0.07): that
   packing answers a shallow punch elastically and yields from about 2 l, so over 1-3 l its
   exponent measures the onset of yield; on seed 3 it yields from the start (562 nJ,
-  I_d/I_c = 0.34) and the exponent is 1.64. The paper's 1-18 mm are 2-36 rod lengths, far
+  I_d/I_c = 0.34) and the exponent is 1.68. The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
   l was not tested (the demo's sample is 7.5 l high).
-- **Return-point memory (claim 9) is marginal in this packing, and more often met
-  quasi-statically.** Over network seeds 1-3 (return-point study table) the reload of P2
-  cycle n meets the pristine envelope at I_c^(n-1) within 5 % and stays below it before on
-  seed 2 quasi-statically; on seed 3 it joins within 8 % but rises above the envelope before,
-  on seed 1 it misses by 24 %. At I_n = 0.05 the join errors are 16-32 % and no reload stays
-  below. Over the five realizations of this study so far (the engine's rounding changed
-  twice, the contact distances once, the counting of junction and node-node touches once)
-  that is thirteen of fifteen quasi-statically and two of fifteen at the rate; the two
-  quasi-static misses are both in this realization, after the session-9 contact change (a
-  junction counted once, not once per rod). The envelope is steep there (20-30 mN/mm) and fluctuates by about 30 % from rod to
-  rod, so a shift of the reload by l/5 in depth is 20 % in force; presumably a punch moving
-  at a constant rate leaves the packing shifted by that much (not
+- **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
+  study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
+  5-9 % quasi-statically and stays below it before on seeds 1 and 2 (on seed 3 it rises
+  above a dip of the envelope before), and on none at I_n = 0.05 (join errors 4, 15, 32 %;
+  on seed 1 the reload rises above the envelope before). Over the five realizations of this
+  study so far (the engine's rounding changed twice, the contact distances once, the
+  counting of junction and node-node touches once) that is fourteen of fifteen
+  quasi-statically and two of fifteen at the rate. The envelope is steep there
+  (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
+  l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
+  packing shifted by that much (not
   examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold there in the
-  motion study, a quasi-static plastic P2 loses claims 2, 3 and 4 and costs about 50 s more,
+  motion study, a quasi-static plastic P2 loses claims 3 and 4 and costs about 50 s more,
   beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
-  surface after the deepest cycle can also end above the reference (I_d/I_c = -0.17 on
-  seed 2), as if the punch unlocked a packing that then expands upward; not examined
-  further.
+  surface after the deepest cycle can also end above the reference (seed 2: I_d/I_c = -0.17
+  after the P1 indentation to 3 l of the dissipation study; -0.16 after the P2 of session
+  8's return-point study, 0.47 in this one's), as if the punch unlocked a packing that then
+  expands upward; not examined further.
 
 ### Over network seeds
 
@@ -178,30 +178,34 @@ The demo config with network seed 1 (the default), 2 and 3, one run each
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
 | 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.10, 0.39, 0.34 | 0.33, 0.36, 0.37 | 0.14, 0.14, 0.15 |
-| 3 mu = 0 I_d/I_c | 0.008, 0.006 | 0.33, 0.23 | -0.15, 0.33 |
-| 4 min F_ind (mN) | -0.78 | 0 | 0 |
-| 5 surface RMS, dent left, correlation | 0.002 l, -0 %, 1.00 | 0.007 l, -2 %, 1.00 | 0.002 l, -1 %, 1.00 |
-| 6 alpha (P1 loops, 1-3 l) | 2.36 +- 0.11 | 2.50 +- 0.12 | 2.27 +- 0.14 |
+| 2 plastic I_d/I_c | 0.33, 0.37, 0.32 | 0.34, 0.38, 0.40 | 0.14, 0.14, 0.15 |
+| 3 mu = 0 I_d/I_c | 0.007, 0.002 | 0.33, 0.22 | 0.17, 0.13 |
+| 4 min F_ind (mN) | -0.74 | 0 | 0 |
+| 5 surface RMS, dent left, correlation | 0.003 l, 1 %, 0.63 | 0.050 l, -11 %, 0.83 | 0.002 l, 1 %, 0.99 |
+| 6 alpha (P1 loops, 1-3 l) | 2.46 +- 0.07 | 2.50 +- 0.13 | 2.27 +- 0.13 |
 | 7 D elastic, plastic (mm) | 0.31, 0.17 (unconstrained) | 0.30, 0.22 | 0.29, 0.22 |
-| 8 plateau slope ratio | 7.1 | 14.1 | 18.5 |
-| 9 join error, below before | 32 %, no | 15 %, yes | 30 %, yes |
+| 8 plateau slope ratio | 6.9 | 14.1 | 18.5 |
+| 9 join error, below before | 4 %, no | 15 %, yes | 29 %, yes |
 
-Claims 1, 2, 5 and 8 hold on all three seeds, claim 6 on two (alpha 2.50 on seed 2 is 0.1
-above the paper's range), claims 3 and 4 on one. Claim 7 fails on all three for want of
-free surface (1.5-1.7 D beside the punch against the 5 D asked for), although on seeds 2
-and 3 the plastic D is below the elastic one by more than its error (the localisation study
-below measures D on a wide sample). Claim 3 fails on seeds 2 and 3 because the frictionless
-packing keeps dents as large as the frictional ones, and what held them in session 8 was the
-plates' and floor's friction: the same control (rod-rod mu = 0, compressed to 0.6) with
-every body's friction switched off after the compression sprang back (I_d/I_c = -0.006,
--0.004 on seed 2; -0.005, -0.003 on seed 3), while with only the punch's friction off it
-kept 0.18, 0.28 (seed 2); not re-measured after the session-9 contact change. The demo's
-control keeps the bodies' friction (with frictionless plates the sample slides along them
-and re-buckles, a different experiment), so on this narrow sample, plates 1.5 l from the
-punch's edges, a dent can be held by the friction at the plates through an otherwise
-frictionless network. The paper's block model has only rod-rod friction. Claim 9 fails on
-all three at the rate (see above).
+Claims 1, 2 and 8 hold on all three seeds; claims 3, 4, 5 and 6 on one each (alpha 2.46 and
+2.50 on seeds 1 and 2 are 0.06-0.1 above the paper's range; the erase check's re-compressed
+surface matches the reference within 0.002-0.05 l on all three, but the fresh loading
+curve's fluctuations correlate with the first by only 0.63 and 0.83 on seeds 1 and 2). In
+session 8, before a junction and a touch of two nodes were counted once, claim 5 held on two
+seeds. Claim 7 fails on all three for want of free surface (1.5-1.9 D beside the punch
+against the 5 D asked for), although on seeds 2 and 3 the plastic D is below the elastic one
+by more than its error (the localisation study below measures D on a wide sample). Claim 3
+fails on seeds 2 and 3 because the frictionless packing keeps dents as large as the
+frictional ones, and what held them in session 8 was the plates' and floor's friction: the
+same control (rod-rod mu = 0, compressed to 0.6) with every body's friction switched off
+after the compression sprang back (I_d/I_c = -0.006, -0.004 on seed 2; -0.005, -0.003 on
+seed 3), while with only the punch's friction off it kept 0.18, 0.28 (seed 2); on the small
+network of `tests/test_memory.py` that is tested and holds with the current contact rule.
+The demo's control keeps the bodies' friction (with frictionless plates the sample slides
+along them and re-buckles, a different experiment), so on this narrow sample, plates 1.5 l
+from the punch's edges, a dent can be held by the friction at the plates through an
+otherwise frictionless network. The paper's block model has only rod-rod friction. Claim 9
+fails on all three at the rate (see above).
 
 **Rounding and the contact distances.** Since session 6 networks of 400 nodes or more step
 in two work chunks on two threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo
@@ -212,8 +216,11 @@ now follow the material points (the smaller of the sum of the radii and
 `contact.rest_fraction` = 0.5 of the two points' pristine distance), where before each
 node-segment pair had one distance, cut to 0.9 of the pristine distance of the node's owner
 segment (0, i.e. no contact, when that segment shared a junction with the other), and every
-node counts its own touches. Every number and study table in this report was re-measured
-after that change.
+node counts its own touches. Session 9 changed how touches are counted: a node touching a
+junction counts it once (before, once per rod meeting there: a rod tip on a T junction felt
+4x one contact), and a touch of two nodes, which both count, is weighted by how deep each
+lies in the other's normal cone so that it counts once (before, twice). Every number and
+study table in this report was re-measured after that change (session 9).
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
 mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k
@@ -223,11 +230,12 @@ and a loop of radius 0.02 l round each of them, the other nodes held, picked up
 energy jumped there, where one flank of a crook had a cut distance and the other not, and
 where a node-node touch was handed between two nodes whose distances differed (the joint
 tests of `tests/test_energy.py`: 0.50 and 0.5-0.7 k_n r^2/2). With the distances of the
-material points and every node counting its own touches those tests give at most 2e-3, and
+material points and every node counting its own touches those tests gave at most 2e-3 (now,
+with junctions and node-node touches counted once, 2e-4, and they fail above 2e-3), and
 the same loops round the nodes that carry the capped residuals pick up at most 5e-10 J
-(|F| x radius is 1-3e-7 J there). The control alone now caps
-4 of 13 rounds (41 k evaluations); the whole demo 4 of 230 relaxations on seed 1 (13
-before), 6 and 3 on seeds 2 and 3. What still holds those back was not traced; the plates
+(|F| x radius is 1-3e-7 J there). After session 8 the control
+alone capped 4 of 13 rounds (41 k evaluations); the whole demo now caps 4 of 230
+relaxations on seed 1 (4 in session 8, 13 before it), 3 and 3 on seeds 2 and 3 (6 and 3). What still holds those back was not traced; the plates
 and floor keep their friction in the control. With `rest_fraction` = 0.9 the fused material
 of the junctions repelled once compressed by a tenth, a second, stiff junction spring:
 the demo (seed 1, before the preconditioner fix of session 8) capped 23 relaxations and
@@ -242,7 +250,7 @@ and motion, 3 seeds):
   18-28 %), the free-amplitude D 0.50, 5.2 and 1.8 mm, with A = 0.29-0.52 I_c: on seed 1 the
   dent is more localised than the elastic one (0.20 +- 0.04 against 0.28 +- 0.03 mm), on
   seeds 2 and 3 the punch pushes down most of the top. The dents scatter: I_d/I_c = 0.031,
-  0.19, 0.079.
+  0.18, 0.079 (localisation study, session 9).
 
 Quasi-statically (same sample, seeds 1 and 2, throwaway script, measured before the chunking
 change and the session-8 contact distances) the ordering was the same:

@@ -164,6 +164,17 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, d
         st[MAX_OVL] = ovl
 
 
+@kernel(inline="always")
+def _node_delta(x, x0, n, c, cap, rest):
+    """Overlap (m) of node n with node c at contact distance ``cap`` (the sum of the radii),
+    cut by the rest rule where ``rest`` > 0; 0 where they do not touch."""
+    dist = math.sqrt((x[n, 0] - x[c, 0]) ** 2 + (x[n, 1] - x[c, 1]) ** 2)
+    if dist >= cap:
+        return 0.0
+    dc = rest_distance(x0, n, c, c, 0.0, cap, rest)[0] if rest > 0.0 else cap
+    return max(dc - dist, 0.0)
+
+
 @kernel()
 def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
     """Take ``frac`` of node n's elastic overlap energy with node d out (inclusion-exclusion
@@ -339,9 +350,28 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
                         hist_xi[q] = 0.0
                         hist_st[q] = 0
                     continue
-                _node_seg(x, xp, v, n, c, d, t, q, i, j, w * kn, w * ktr * kn,
-                          w * nb_p[q, NB_GN], w * nb_p[q, NB_GT], mus, muk, dcq, dcdt, gfrac,
-                          hist_xi, hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
+                # A segment of a junction c whose closest point to n is not c gives back
+                # 1 - 1/p of c's overlap (below, elastic); its friction and tangential spring
+                # weigh the same share less, wf = 1 - (1 - 1/p) U_c / U: 1/p where its closest
+                # point reaches c, as for the rods touching at c, so friction stays continuous
+                wf = 1.0
+                for end in range(2):
+                    if end == 0 and not (q == e and t > 0.0):
+                        continue
+                    if end == 1 and not (q + 1 == f and t < 1.0):
+                        continue
+                    cj = seg[j, end]
+                    if deg[cj] < 2.0 or not _rod_end(seg_next, j, end):
+                        continue
+                    dj = _node_delta(x, x0, n, cj, cap, rest if nb_p[q, NB_DC] < 0.0 else 0.0)
+                    if dj > 0.0:
+                        dd = dcq - math.sqrt(d2)
+                        wf -= (1.0 - 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, cj)) \
+                            * dj * dj / (dd * dd)
+                wf = max(wf, 0.0)
+                _node_seg(x, xp, v, n, c, d, t, q, i, j, w * kn, wf * w * ktr * kn,
+                          w * nb_p[q, NB_GN], wf * w * nb_p[q, NB_GT], wf * mus, wf * muk, dcq,
+                          dcdt, gfrac, hist_xi, hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
             # A junction c at an end of the piece, met by p rods in n's row: its node counts
             # once, not once per rod (the union of the capsules: the sum over the segments
             # less p - 1 times the node). Each rod whose touch is c itself weighs 1/p (above),
