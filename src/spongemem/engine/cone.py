@@ -69,7 +69,7 @@ def _add_cone_force(fb, p, q, k1, k2, coef, gpx, gpy, g1x, g1y, g2x, g2y):
         fb[k2, 1] += coef * g2y
 
 
-@kernel()
+@kernel(inline="always")
 def pair_weight(x, n, m, k1, k2, nk1, nk2, h, U, fb):
     """Weight of node n's touch of node m (n's closest point on m's rod is m itself), where m
     has rod neighbours k1, k2 and n has nk1, nk2 (nk1 = -1: n is a junction, no cone).
@@ -81,8 +81,7 @@ def pair_weight(x, n, m, k1, k2, nk1, nk2, h, U, fb):
     closest point on its rod is interior (that contact is the one to keep), and 1 at the edge
     of m's cone, where n's touch becomes an interior contact of m's segments. The energy
     w U stays continuous; the force of the weight's gradient, -U grad w (U the touch's
-    unweighted elastic energy, J), is added to fb here. Called for touching nodes only, and
-    not inlined: its inlined copies made the contact kernel take seconds longer to compile."""
+    unweighted elastic energy, J), is added to fb here. Called for touching nodes only."""
     a, apx, apy, a1x, a1y, a2x, a2y = _cone_depth(x, n, m, k1, k2, h)
     if a == 0.0:
         return 1.0

@@ -175,7 +175,7 @@ def _node_delta(x, x0, n, c, cap, rest):
     return max(dc - dist, 0.0)
 
 
-@kernel()
+@kernel(inline="always")
 def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
     """Take ``frac`` of node n's elastic overlap energy with node d out (inclusion-exclusion
     of capsules that share the node d), with its force. ``rest`` is 0 where no entry of the
@@ -186,8 +186,8 @@ def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
     bend, ``frac`` = 1), and at a junction where p of the rods meeting at d are in n's row
     (``frac`` = 1 - 1/p from each): the energy then stays continuous, and C1, where n's
     closest point on one of the segments moves onto d, and a node above a junction touches
-    it once, not once per rod. Not inlined (its callers test the distance first): each
-    inlined copy made the contact kernel take seconds longer to compile."""
+    it once, not once per rod. Callers test the distance first. (Called, not inlined, it
+    made the whole contact loop 1.2-1.6x slower; inlined it costs seconds of compile time.)"""
     dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
     dist = math.sqrt(dx * dx + dy * dy)
     if dist >= cap or dist == 0.0:
@@ -281,7 +281,6 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
             # one contact per segment whose closest point is interior, one per convex corner
             # (counted from the segment before it), a piece's end caps once: continuous in
             # the positions, and a node in the crook of a bend touches both sides
-            at_start, at_end = False, False     # n touches a junction at the piece's ends
             t_next = point_seg_param(xn, yn, x[seg[nb_j[e], 0], 0], x[seg[nb_j[e], 0], 1],
                                      x[seg[nb_j[e], 1], 0], x[seg[nb_j[e], 1], 1])
             for q in range(e, f):
@@ -341,55 +340,39 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
                                      0.5 * kn * dd * dd, fb)
                 elif t <= 0.0 and q == e and _rod_end(seg_next, j, 0):   # the junction c
                     w = 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, c)
-                    at_start = True
                 elif t >= 1.0 and _rod_end(seg_next, j, 1):               # the junction d
                     w = 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, d)
-                    at_end = True
                 if w <= 0.0:        # the touch is the other node's
                     if hist_st[q] != 0:
                         hist_xi[q] = 0.0
                         hist_st[q] = 0
                     continue
-                # A segment of a junction c whose closest point to n is not c gives back
-                # 1 - 1/p of c's overlap (below, elastic); its friction and tangential spring
-                # weigh the same share less, wf = 1 - (1 - 1/p) U_c / U: 1/p where its closest
-                # point reaches c, as for the rods touching at c, so friction stays continuous
+                # A junction c at an end of the piece, met by p rods in n's row: its node counts
+                # once, not once per rod (the union of the capsules: the sum over the segments
+                # less p - 1 times the node). Each rod whose touch is c itself weighs 1/p
+                # (above); each whose closest point is elsewhere gives back 1 - 1/p of c's
+                # overlap energy U_c (elastic), and its friction and tangential spring weigh
+                # the same share less, wf = 1 - (1 - 1/p) U_c / U: 1/p where its closest point
+                # reaches c, as for the rods touching at c, so friction stays continuous. (Only
+                # the touching segments can give back: where n touches c it touches them.)
                 wf = 1.0
                 for end in range(2):
-                    if end == 0 and not (q == e and t > 0.0):
-                        continue
-                    if end == 1 and not (q + 1 == f and t < 1.0):
+                    if (q != e or t <= 0.0) if end == 0 else (q + 1 != f or t >= 1.0):
                         continue
                     cj = seg[j, end]
                     if deg[cj] < 2.0 or not _rod_end(seg_next, j, end):
                         continue
-                    dj = _node_delta(x, x0, n, cj, cap, rest if nb_p[q, NB_DC] < 0.0 else 0.0)
+                    rq = rest if nb_p[q, NB_DC] < 0.0 else 0.0
+                    dj = _node_delta(x, x0, n, cj, cap, rq)
                     if dj > 0.0:
+                        frac = 1.0 - 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, cj)
                         dd = dcq - math.sqrt(d2)
-                        wf -= (1.0 - 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, cj)) \
-                            * dj * dj / (dd * dd)
+                        wf -= frac * dj * dj / (dd * dd)
+                        _node_overlap_out(x, x0, n, cj, cap, rq, kn, frac, fb, st)
                 wf = max(wf, 0.0)
                 _node_seg(x, xp, v, n, c, d, t, q, i, j, w * kn, wf * w * ktr * kn,
                           w * nb_p[q, NB_GN], wf * w * nb_p[q, NB_GT], wf * mus, wf * muk, dcq,
                           dcdt, gfrac, hist_xi, hist_st, fb, st, dt, min(seg_r[i], seg_r[j]))
-            # A junction c at an end of the piece, met by p rods in n's row: its node counts
-            # once, not once per rod (the union of the capsules: the sum over the segments
-            # less p - 1 times the node). Each rod whose touch is c itself weighs 1/p (above),
-            # and each whose closest point is elsewhere gives back 1 - 1/p of c's overlap.
-            for end in range(2):
-                u = e if end == 0 else f - 1
-                jq = nb_j[u]
-                c = seg[jq, end]
-                if (at_start if end == 0 else at_end) or deg[c] < 2.0 \
-                        or not _rod_end(seg_next, jq, end):
-                    continue
-                cap = abs(nb_p[u, NB_DC])
-                if (xn - x[c, 0]) ** 2 + (yn - x[c, 1]) ** 2 >= cap * cap:
-                    continue
-                p = _star_in_row(seg, nb_j, nb_ptr[n], e1, c)
-                if p > 1:
-                    _node_overlap_out(x, x0, n, c, cap, rest if nb_p[u, NB_DC] < 0.0 else 0.0,
-                                      nb_p[u, NB_KN], 1.0 - 1.0 / p, fb, st)
             e = f
 
 
