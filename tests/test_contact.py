@@ -12,6 +12,8 @@ from spongemem import Material
 from spongemem.engine import Contact, Floor, Indenter, Simulation
 from spongemem.network import from_graph
 
+from chains import chain_network
+
 L = 1e-3          # segment length, m
 R = 5e-5          # rod radius, m
 MU = 0.5
@@ -125,20 +127,13 @@ def _tip_over(junction):
     """A straight rod along x through node 1 (two segments of length h) and a one-segment
     probe rod (nodes 3, 4) standing on it from below; with ``junction`` node 1 is a T
     junction: a third rod (node 1 to 5) leaves it upwards, away from the probe."""
-    from spongemem.network import Network
     h = 2.5e-4
-    nodes = np.array([[-h, 0.0], [0.0, 0.0], [h, 0.0], [0.0, -5 * R], [0.0, -5 * R - h],
-                      [0.0, h]])
+    nodes = [[-h, 0.0], [0.0, 0.0], [h, 0.0], [0.0, -5 * R], [0.0, -5 * R - h], [0.0, h]]
     if junction:
-        ptr, chain = [0, 2, 4, 6, 8], [0, 1, 1, 2, 3, 4, 1, 5]
-        jp, jr, je, jn = [0, 3], [0, 1, 3], [1, 0, 0], [1]
+        net = chain_network(nodes, [[0, 1], [1, 2], [3, 4], [1, 5]],
+                            [(1, [(0, 1), (1, 0), (3, 0)])], r=R, E=MAT.E)
     else:
-        ptr, chain, jp, jr, je, jn = [0, 3, 5], [0, 1, 2, 3, 4], [0], [], [], []
-        nodes = nodes[:5]
-    one = lambda val: np.full(len(ptr) - 1, val)  # noqa: E731
-    i64 = lambda a: np.array(a, np.int64)  # noqa: E731
-    net = Network(nodes, i64(ptr), i64(chain), one(R), one(MAT.E), one(0.3), one(1200.0),
-                  one(0.0), i64(jp), i64(jr), i64(je), i64(jn), 1e-3, 1e-3, 2 * R)
+        net = chain_network(nodes[:5], [[0, 1, 2], [3, 4]], r=R, E=MAT.E)
     return Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
                       gravity=0.0), h
 
@@ -175,17 +170,13 @@ def test_two_corners_touch_once(turn_deg):
     touches: no force at all, and overlaps of 0.65 r in the demo's packing). Below a bend of
     about 30 degrees the nodes are no longer deep in each other's (narrow) cones at this
     distance, and the two touches weigh more than one together (at a straight rod, 2)."""
-    from spongemem.network import Network
     h, th = 2.5e-4, np.radians(180 - turn_deg) / 2
     u = h * np.array([np.sin(th), -np.cos(th)])
     d = 2 * R - 0.1 * R
     nodes = np.array([[-u[0], u[1]], [0.0, 0.0], [u[0], u[1]],
                       [-u[0], d - u[1]], [0.0, d], [u[0], d - u[1]]])
-    one = lambda val: np.full(2, val)  # noqa: E731
     apart = nodes + np.repeat([[0.0, 0.0], [0.0, 10 * R]], 3, axis=0)  # pristine: clear
-    net = Network(apart, np.array([0, 3, 6]), np.arange(6), one(R), one(MAT.E), one(0.3),
-                  one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
-                  np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
+    net = chain_network(apart, [[0, 1, 2], [3, 4, 5]], r=R, E=MAT.E)
     sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
                      gravity=0.0)
     sim.x[:] = nodes

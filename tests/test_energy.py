@@ -7,6 +7,8 @@ import pytest
 import spongemem as sm
 from spongemem.engine import Contact, Floor, Plate, Simulation
 
+from chains import chain_network
+
 
 def _flying_honeycomb():
     net = sm.honeycomb(4, 3, l=5e-4, r=5e-5, segments=4, perturbation=0.05, seed=3)
@@ -71,17 +73,12 @@ def _bent_rod_probe(turn, tip0=None, tail0=None, rest=0.5):
     pointing away from it (so that its far end stays clear of the bent rod's end caps).
     ``tip0`` and ``tail0`` are the probe's pristine node positions (default far away, the
     tail h / 2 further out from the joint); ``rest`` is ``contact.rest_fraction``."""
-    from spongemem.network import Network
     R, h = 5e-5, 2.5e-4
     tip0 = np.array([0.0, 20 * h]) if tip0 is None else np.asarray(tip0, float)
     tail0 = tip0 + 0.5 * h * tip0 / np.linalg.norm(tip0) if tail0 is None else tail0
-    nodes = np.array([[-h, 0.0], [0.0, 0.0], [h * np.cos(turn), h * np.sin(turn)],
-                      tip0, tail0])
-    one = lambda v: np.full(2, v)  # noqa: E731
+    nodes = [[-h, 0.0], [0.0, 0.0], [h * np.cos(turn), h * np.sin(turn)], tip0, tail0]
     mat = sm.Material(E=1e6)
-    net = Network(nodes, np.array([0, 3, 5]), np.arange(5), one(R), one(mat.E), one(0.3),
-                  one(1200.0), one(0.0), np.array([0]), np.zeros(0, np.int64),
-                  np.zeros(0, np.int64), np.zeros(0, np.int64), 1e-3, 1e-3, 2 * R)
+    net = chain_network(nodes, [[0, 1, 2], [3, 4]], r=R, E=mat.E)
     sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0, rest_fraction=rest), floor=None,
                      plates=False, gravity=0.0)
     return sim, R, h, 0.5 * sim.cp[0] * mat.E * R * R
@@ -170,21 +167,16 @@ def _junction_probe(angles):
     """Rods of two segments (length h each) leaving a junction at the origin (node 0) at
     ``angles`` (rad), and the one-segment probe rod of :func:`_bent_rod_probe` (nodes 3, 4,
     parked far away)."""
-    from spongemem.network import Network
     R, h = 5e-5, 2.5e-4
     # nodes 1, 2: a spare rod far away (the probe must be nodes 3, 4 for _joint_paths)
     nodes = [[0.0, 0.0], [40 * h, 0.0], [40 * h, h], [0.0, 20 * h], [0.0, 20.5 * h]]
-    chain = [3, 4, 1, 2]
+    chains = [[3, 4], [1, 2]]
     for a in angles:
         u = np.array([np.cos(a), np.sin(a)])
         nodes += [list(h * u), list(2 * h * u)]
-        chain += [0, len(nodes) - 2, len(nodes) - 1]
-    k = len(angles)
-    ptr = np.concatenate([[0, 2, 4], 4 + 3 * np.arange(1, k + 1)])
-    one = lambda v: np.full(k + 2, v)  # noqa: E731
-    net = Network(np.array(nodes), ptr, np.array(chain), one(R), one(1e6), one(0.3),
-                  one(1200.0), one(0.0), np.array([0, k]), np.arange(2, k + 2),
-                  np.zeros(k, np.int64), np.array([0]), 1e-3, 1e-3, 2 * R)
+        chains.append([0, len(nodes) - 2, len(nodes) - 1])
+    net = chain_network(nodes, chains, [(0, [(rod, 0) for rod in range(2, len(chains))])],
+                        r=R, E=1e6)
     sim = Simulation(net, contact=Contact(mu=0.0, damping=0.0), floor=None, plates=False,
                      gravity=0.0)
     return sim, R, h, 0.5 * sim.cp[0] * 1e6 * R * R

@@ -167,37 +167,34 @@ def _node_seg(x, xp, v, n, c, d, t, e, i_n, j_s, kn, kt, gn, gt, mus, muk, dc, d
 @kernel(inline="always")
 def _node_delta(x, x0, n, c, cap, rest):
     """Overlap (m) of node n with node c at contact distance ``cap`` (the sum of the radii),
-    cut by the rest rule where ``rest`` > 0; 0 where they do not touch."""
-    dist = math.sqrt((x[n, 0] - x[c, 0]) ** 2 + (x[n, 1] - x[c, 1]) ** 2)
-    if dist >= cap:
+    cut by the rest rule where ``rest`` > 0 (0 where no entry of the pair can be cut); 0
+    where they do not touch."""
+    dx, dy = x[n, 0] - x[c, 0], x[n, 1] - x[c, 1]
+    dd = dx * dx + dy * dy
+    if dd >= cap * cap:
         return 0.0
+    dist = math.sqrt(dd)
     dc = rest_distance(x0, n, c, c, 0.0, cap, rest)[0] if rest > 0.0 else cap
     return max(dc - dist, 0.0)
 
 
 @kernel(inline="always")
-def _node_overlap_out(x, x0, n, d, cap, rest, kn, frac, fb, st):
-    """Take ``frac`` of node n's elastic overlap energy with node d out (inclusion-exclusion
-    of capsules that share the node d), with its force. ``rest`` is 0 where no entry of the
-    pair can be cut (the distance is then ``cap``). Elastic normal part only: the contacts
-    that are counted carry the friction and damping.
+def _node_overlap_out(x, n, d, delta, kn, frac, fb, st):
+    """Take ``frac`` of the elastic energy of node n's overlap ``delta`` (m, from
+    :func:`_node_delta`) with node d out, with its force (inclusion-exclusion of capsules
+    that share the node d). Elastic normal part only: the contacts that are counted carry
+    the friction and damping.
 
     Used where n has an interior closest point on both segments at a joint (the crook of a
     bend, ``frac`` = 1), and at a junction where p of the rods meeting at d are in n's row
     (``frac`` = 1 - 1/p from each): the energy then stays continuous, and C1, where n's
     closest point on one of the segments moves onto d, and a node above a junction touches
-    it once, not once per rod. Callers test the distance first. (Called, not inlined, it
-    made the whole contact loop 1.2-1.6x slower; inlined it costs seconds of compile time.)"""
+    it once, not once per rod. (Called, not inlined, it made the whole contact loop
+    1.2-1.6x slower; inlined it costs seconds of compile time.)"""
     dx, dy = x[n, 0] - x[d, 0], x[n, 1] - x[d, 1]
     dist = math.sqrt(dx * dx + dy * dy)
-    if dist >= cap or dist == 0.0:
+    if delta <= 0.0 or dist == 0.0:
         return
-    dc = cap
-    if rest > 0.0:          # one of the entries may be cut
-        dc = rest_distance(x0, n, d, d, 0.0, cap, rest)[0]
-        if dist >= dc:
-            return
-    delta = dc - dist
     fx, fy = frac * kn * delta * dx / dist, frac * kn * delta * dy / dist
     fb[n, 0] -= fx
     fb[n, 1] -= fy
@@ -290,12 +287,12 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
                 if q + 1 < f:
                     c2, d2 = seg[nb_j[q + 1], 0], seg[nb_j[q + 1], 1]
                     t_next = point_seg_param(xn, yn, x[c2, 0], x[c2, 1], x[d2, 0], x[d2, 1])
-                if q + 1 < f and t < 1.0 and t_next > 0.0 and \
-                        (xn - x[d, 0]) ** 2 + (yn - x[d, 1]) ** 2 < nb_p[q, NB_DC] ** 2:
-                    _node_overlap_out(x, x0, n, d,
-                                      min(abs(nb_p[q, NB_DC]), abs(nb_p[q + 1, NB_DC])),
-                                      rest if nb_p[q, NB_DC] < 0.0 or nb_p[q + 1, NB_DC] < 0.0
-                                      else 0.0, nb_p[q, NB_KN], 1.0, fb, st)
+                if q + 1 < f and t < 1.0 and t_next > 0.0:
+                    dj = _node_delta(x, x0, n, d,
+                                     min(abs(nb_p[q, NB_DC]), abs(nb_p[q + 1, NB_DC])),
+                                     rest if nb_p[q, NB_DC] < 0.0 or nb_p[q + 1, NB_DC] < 0.0
+                                     else 0.0)
+                    _node_overlap_out(x, n, d, dj, nb_p[q, NB_KN], 1.0, fb, st)
                 if t <= 0.0 and q > e:
                     active = False          # the corner at c belongs to the segment before
                 elif t >= 1.0 and q + 1 < f:
@@ -329,13 +326,12 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
                     hist_xi[q + 1] = 0.0
                     hist_st[q + 1] = 0
                 kn = nb_p[q, NB_KN]
+                dd = dcq - math.sqrt(d2)            # the record's overlap (m)
                 w = 1.0
                 if t >= 1.0 and (q + 1 < f or deg[d] == 1.0):    # n touches the node d
-                    dd = dcq - math.sqrt(d2)
                     w = pair_weight(x, n, d, c, seg[nb_j[q + 1], 1] if q + 1 < f else -1,
                                      nk1, nk2, CONE_RAMP * cap, 0.5 * kn * dd * dd, fb)
                 elif t <= 0.0 and deg[c] == 1.0:                  # n touches the free end c
-                    dd = dcq - math.sqrt(d2)
                     w = pair_weight(x, n, c, d, -1, nk1, nk2, CONE_RAMP * cap,
                                      0.5 * kn * dd * dd, fb)
                 elif t <= 0.0 and q == e and _rod_end(seg_next, j, 0):   # the junction c
@@ -366,9 +362,8 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
                     dj = _node_delta(x, x0, n, cj, cap, rq)
                     if dj > 0.0:
                         frac = 1.0 - 1.0 / _star_in_row(seg, nb_j, nb_ptr[n], e1, cj)
-                        dd = dcq - math.sqrt(d2)
                         wf -= frac * dj * dj / (dd * dd)
-                        _node_overlap_out(x, x0, n, cj, cap, rq, kn, frac, fb, st)
+                        _node_overlap_out(x, n, cj, dj, kn, frac, fb, st)
                 wf = max(wf, 0.0)
                 _node_seg(x, xp, v, n, c, d, t, q, i, j, w * kn, wf * w * ktr * kn,
                           w * nb_p[q, NB_GN], wf * w * nb_p[q, NB_GT], wf * mus, wf * muk, dcq,
