@@ -6,9 +6,10 @@ from __future__ import annotations
 import math
 
 from spongemem.engine.cone import pair_weight
-from spongemem.engine.geometry import point_rect, point_seg_offset, point_seg_param
+from spongemem.engine.geometry import (point_rect, point_seg_offset, point_seg_param,
+                                       point_seg_within)
 from spongemem.engine.jit import kernel
-from spongemem.engine.neighbors import NB_DC, NB_GN, NB_GT, NB_KN
+from spongemem.engine.neighbors import NB_D2, NB_DC, NB_GAP, NB_GN, NB_GT, NB_KN
 
 # layout of the per-chunk statistics row
 E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK, N_SLIDE, \
@@ -221,9 +222,22 @@ def _star_in_row(seg, nb_j, lo, hi, c):
     return p
 
 
+@kernel(inline="always")
+def _piece_near(x, xn, yn, seg, nb_j, nb_p, hist_st, lo, hi):
+    """False if node n at (xn, yn) touches none of the records lo..hi and none holds
+    tangential history: then they add nothing (no record is active, no joint or node of them
+    is within reach). Most candidates are beyond reach; this test has no division."""
+    for q in range(lo, hi):
+        c, d = seg[nb_j[q], 0], seg[nb_j[q], 1]
+        if hist_st[q] != 0 or point_seg_within(xn, yn, x[c, 0], x[c, 1], x[d, 0], x[d, 1],
+                                               abs(nb_p[q, NB_DC])):
+            return True
+    return False
+
+
 @kernel()
 def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_ptr, nb_j, nb_p,
-                      x0, hist_xi, hist_st, cp, fb, lo, hi, st, dt):
+                      nb_row, dmax, x0, hist_xi, hist_st, cp, fb, lo, hi, st, dt):
     """Rod-rod contacts of nodes lo..hi.
 
     In 2D two capsule chains that do not cross are closest at a node of one of them, so contact
@@ -259,8 +273,17 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
         e1 = nb_ptr[n + 1]
         if e == e1:
             continue
-        i = owner[n]
         xn, yn = x[n, 0], x[n, 1]
+        # Most rows: n and the ends of its candidates have each been at most their largest
+        # displacements since the build away (n's own, dmax), so a row that cleared contact
+        # by more than their sum then, with no tangential history, has not touched since
+        # (and holds none now: the bound only grows), and adds nothing
+        gm = nb_row[n, NB_GAP] - dmax
+        if gm > 0.0 and gm * gm > nb_row[n, NB_D2]:
+            continue
+        if not _piece_near(x, xn, yn, seg, nb_j, nb_p, hist_st, e, e1):
+            continue
+        i = owner[n]
         # n's rod neighbours, which bound its normal cone (a junction has none)
         nk1, nk2 = -1, -1
         if deg[n] == 1.0:
@@ -275,6 +298,9 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
             f = e + 1
             while f < e1 and nb_j[f] == nb_j[f - 1] + 1 and seg_rod[nb_j[f]] == r0:
                 f += 1
+            if not _piece_near(x, xn, yn, seg, nb_j, nb_p, hist_st, e, f):
+                e = f
+                continue
             # one contact per segment whose closest point is interior, one per convex corner
             # (counted from the segment before it), a piece's end caps once: continuous in
             # the positions, and a node in the crook of a bend touches both sides

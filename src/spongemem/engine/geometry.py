@@ -19,6 +19,22 @@ def point_seg_param(px, py, ax, ay, bx, by):
 
 
 @kernel(inline="always")
+def point_seg_within(px, py, ax, ay, bx, by, cap):
+    """True if p lies within ``cap`` (m) of segment a-b, or on that distance (no division:
+    the cheap rejection test of far candidates)."""
+    dx, dy = bx - ax, by - ay
+    qx, qy = px - ax, py - ay
+    u = qx * dx + qy * dy
+    if u <= 0.0:
+        return qx * qx + qy * qy <= cap * cap
+    L2 = dx * dx + dy * dy
+    if u >= L2:
+        return (px - bx) ** 2 + (py - by) ** 2 <= cap * cap
+    cr = qx * dy - qy * dx
+    return cr * cr <= cap * cap * L2
+
+
+@kernel(inline="always")
 def point_seg_offset(px, py, ax, ay, bx, by):
     """(t, dx, dy): the parameter in [0, 1] of the point of segment a-b closest to p, and the
     offset (m) of p from that point."""

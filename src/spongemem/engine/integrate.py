@@ -136,7 +136,7 @@ def _move_bodies(pl, ind, dt):
 def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
                  fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                  seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
-                 owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+                 owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                  pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Velocity Verlet for up to ``nmax`` steps of ``dt`` (s); fixed DOFs follow ``vpres``.
 
@@ -153,7 +153,7 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
         _move_bodies(pl, ind, dt)
         element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k,
                        seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0,
-                       h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+                       h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
                        hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
         code = DONE
         if _guarded(stats):
@@ -228,7 +228,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner,
-               hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+               hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """FIRE 2.0 (Guenole et al., Comput. Mater. Sci. 175, 109584, 2020) until the largest free
     nodal force is below ``ftol`` (N). ``fs`` = [dt, alpha, n_positive, dt_max, dt_min] is the
@@ -259,7 +259,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
         compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                        seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner,
-                       hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st,
+                       hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st,
                        cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,
                        hst_inn)
         code = _book(stats, pl, ind, acc)

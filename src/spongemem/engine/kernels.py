@@ -21,6 +21,7 @@ from spongemem.engine.contact import (BODY0, CP_GUARD, CP_KN, CP_KT, CP_MUK, CP_
                                       N_SLIDE, N_STICK, _indenters, _planes, contact_law,
                                       node_rod_contacts)
 from spongemem.engine.jit import kernel
+from spongemem.engine.neighbors import NB_D2, NB_XB, NB_YB
 
 # Cephes atan coefficients (S. L. Moshier), relative error about 1e-16 for |t| <= 0.66
 _P0, _P1, _P2, _P3, _P4 = (-8.750608600031904122785e-1, -1.615753718733365076637e1,
@@ -65,15 +66,17 @@ def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
         dx, dy = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
         L = math.sqrt(dx * dx + dy * dy)
         ux, uy = dx / L, dy / L
-        rate = (v[b, 0] - v[a, 0]) * ux + (v[b, 1] - v[a, 1]) * uy
         ext = L - l0[q]
-        T = k[q] * ext + c[q] * rate
+        T = k[q] * ext
+        if c[q] != 0.0:     # most runs are elastic: no velocity gather
+            rate = (v[b, 0] - v[a, 0]) * ux + (v[b, 1] - v[a, 1]) * uy
+            T += c[q] * rate
+            dv += c[q] * rate * rate
         fb[a, 0] += T * ux
         fb[a, 1] += T * uy
         fb[b, 0] -= T * ux
         fb[b, 1] -= T * uy
         es += 0.5 * k[q] * ext * ext
-        dv += c[q] * rate * rate
     st[E_STRETCH] += es
     st[D_VISC] += dv * dt
 
@@ -93,9 +96,12 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
         rx, ry = cs * e1x - sn * e1y, sn * e1x + cs * e1y
         dth = atan2_fast(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
         gax, gay, gbx, gby, gcx, gcy = hinge_gradient(e1x, e1y, e2x, e2y)
-        rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
-            + gcx * v[c, 0] + gcy * v[c, 1]
-        M = kb[q] * dth + cb[q] * rate
+        M = kb[q] * dth
+        if cb[q] != 0.0:
+            rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
+                + gcx * v[c, 0] + gcy * v[c, 1]
+            M += cb[q] * rate
+            dv += cb[q] * rate * rate
         fb[a, 0] -= M * gax
         fb[a, 1] -= M * gay
         fb[b, 0] -= M * gbx
@@ -103,15 +109,14 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
         fb[c, 0] -= M * gcx
         fb[c, 1] -= M * gcy
         eb += 0.5 * kb[q] * dth * dth
-        dv += cb[q] * rate * rate
     st[E_BEND] += eb
     st[D_VISC] += dv * dt
 
 
 @kernel()
-def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
+def _chunk(c, C, dmax, x, xp, v, dt, fb, st, m, node_r, node_E,
            seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
-           hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+           hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
            pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     N = x.shape[0]
     S = seg.shape[0]
@@ -127,7 +132,7 @@ def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
     _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
     _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
     node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_ptr, nb_j, nb_p,
-                      x0, hist_xi, hist_st, cp, fb, nlo, nhi, st, dt)
+                      nb_row, dmax, x0, hist_xi, hist_st, cp, fb, nlo, nhi, st, dt)
     _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist_pl, hst_pl, cp, fb, nlo, nhi, st, dt)
     if ind.shape[0] > 0:
         _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, ind_mu,
@@ -135,27 +140,41 @@ def _chunk(c, C, x, xp, v, dt, fb, st, m, node_r, node_E,
                    BODY0 + 2 * P, dt)
 
 
+@kernel()
+def build_displacement(x, nb_row):
+    """Largest distance (m) any node has been from where it was when the Verlet list was
+    built, over every evaluation since; keeps each node's own in ``nb_row``."""
+    d2 = 0.0
+    for n in range(x.shape[0]):
+        dn = (x[n, 0] - nb_row[n, NB_XB]) ** 2 + (x[n, 1] - nb_row[n, NB_YB]) ** 2
+        if dn > nb_row[n, NB_D2]:
+            nb_row[n, NB_D2] = dn
+        d2 = max(d2, nb_row[n, NB_D2])
+    return math.sqrt(d2)
+
+
 @kernel(parallel=True)
 def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
-                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Element and contact forces (N): chunk 0 into ``f``, chunk c > 0 into ``fbuf[c]``; the
     caller adds the buffers and the nodal forces (:func:`node_force`). One chunk runs serially."""
     C = stats.shape[0]
+    dmax = build_displacement(x, nb_row)
     if C == 1:
         # int64 chunk indices in both branches: literals and prange's unsigned index would
         # each compile _chunk (the whole contact code) once more
-        _chunk(np.int64(0), np.int64(1), x, xp, v, dt, f, stats[0], m, node_r, node_E, seg,
+        _chunk(np.int64(0), np.int64(1), dmax, x, xp, v, dt, f, stats[0], m, node_r, node_E, seg,
                seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
-               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
                hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
         return
     for c in prange(C):
         fb = f if c == 0 else fbuf[c]
-        _chunk(np.int64(c), np.int64(C), x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg,
+        _chunk(np.int64(c), np.int64(C), dmax, x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg,
                seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
-               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
                hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
 
 
@@ -193,7 +212,7 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c,
-                   nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+                   nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl,
                    ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Total force on every node (N) into ``f`` and per-chunk statistics into ``stats``.
@@ -206,7 +225,7 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
     """
     element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
                    seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
-                   nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
+                   nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
                    ind_mu, hist_in, hst_in, hist_inn, hst_inn)
     _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta)
 

@@ -56,7 +56,7 @@ def forces_at(sim, x: np.ndarray) -> np.ndarray:
     args = list(sim._args(pl, mu_pl, ind, mu_in))
     nl = sim.neighbors
     for k, arr in enumerate(args):
-        if arr is nl.xi or arr is nl.st or arr is sim.hist_pl or arr is sim.hst_pl \
+        if arr is nl.xi or arr is nl.st or arr is nl.row or arr is sim.hist_pl or arr is sim.hst_pl \
                 or arr is sim.hist_in or arr is sim.hst_in or arr is sim.stats_raw \
                 or arr is sim.hist_inn or arr is sim.hst_inn \
                 or arr is sim.fbuf:

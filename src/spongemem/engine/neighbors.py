@@ -25,6 +25,12 @@ from spongemem.engine.jit import kernel
 # columns of the per-entry constants; NB_DC holds the sum of the radii, negative for pairs
 # whose pristine distance may cut it (see _cand_dc)
 NB_DC, NB_KN, NB_GN, NB_GT = range(4)
+# columns of the per-node row data: the node's position at the build (m), the row's smallest
+# clearance then (m; -inf where an entry holds tangential history), the largest squared
+# distance (m^2) the node has been from there since (kept by the force kernels)
+NB_XB, NB_YB, NB_GAP, NB_D2 = range(4)
+# the clearance is taken this fraction of the contact distance short (rounding)
+GAP_ROUND = 1e-9
 # rest_distance is the sum of the radii wherever rest d0 >= 1.1 cap (its blend ends there):
 # pairs whose pristine distance keeps clear of that, with a margin, are never cut
 CUT_BLEND = 1.2
@@ -149,6 +155,24 @@ def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
 
 
 @kernel(parallel=True)
+def _rows(x, seg, ptr, nb_j, nb_p, stt, row):
+    for n in prange(ptr.shape[0] - 1):
+        row[n, NB_XB] = x[n, 0]
+        row[n, NB_YB] = x[n, 1]
+        row[n, NB_D2] = 0.0
+        g = np.inf
+        for e in range(ptr[n], ptr[n + 1]):
+            if stt[e] != 0:
+                g = -np.inf
+                break
+            c, d = seg[nb_j[e], 0], seg[nb_j[e], 1]
+            _, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
+            dc = abs(nb_p[e, NB_DC])
+            g = min(g, math.sqrt(dx * dx + dy * dy) - (1.0 + GAP_ROUND) * dc)
+        row[n, NB_GAP] = g
+
+
+@kernel(parallel=True)
 def _carry(optr, oj, oxi, ost, ptr, nb_j, xi, stt):
     for n in prange(ptr.shape[0] - 1):
         q = optr[n]
@@ -195,6 +219,7 @@ class NeighborList:
         self.p = np.zeros((0, 4))        # contact distance (m), k_n (N/m), g_n, g_t (N s/m)
         self.xi = np.zeros(0)            # tangential spring of each entry, m
         self.st = np.zeros(0, np.int8)   # 0 open, 1 stick, 2 slide
+        self.row = np.zeros((N, 4))      # per node: see NB_XB ... NB_D2
         self.x_build = None
         self.body_build = np.zeros((0, 2))
         self.builds = 0
@@ -227,6 +252,8 @@ class NeighborList:
         stt = np.empty(len(nb_j), np.int8)
         _carry(self.ptr, self.j, self.xi, self.st, ptr, nb_j, xi, stt)
         self.ptr, self.j, self.p, self.xi, self.st = ptr, nb_j, nb_p, xi, stt
+        self.row = np.empty((N, 4))
+        _rows(x, self.seg, ptr, nb_j, nb_p, stt, self.row)
         self.x_build = x.copy()
         if bodies is not None:
             self.body_build = np.array(bodies, float).reshape(-1, 2)

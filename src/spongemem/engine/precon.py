@@ -323,7 +323,7 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
                    margin, vzero, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux,
                    fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
-                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """FIRE 2.0 on the preconditioned force ``a = P^-1 f`` (m) with the forces taken at rest,
     for up to ``nmax`` iterations. ``fs`` = [dt, alpha, n_positive, dt_max, dt_min, n_min,
@@ -377,7 +377,7 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
         compute_forces(x, xp, vzero, 0.0, f, fbuf, stats, m, m_grav, gvec, fext, node_r,
                        node_E, 0.0, seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next,
                        seg_rod, deg, owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p,
-                       x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in,
+                       nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in,
                        hst_in, hist_inn, hst_inn)
         fs[13] += 1.0
         code = _book(stats, pl, ind, acc)

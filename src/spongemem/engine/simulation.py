@@ -205,7 +205,7 @@ class Simulation:
         return (self.fbuf, self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
                 self.damping, md.seg, md.seg_l0, md.seg_k, seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
-                md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.p,
+                md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.p, nl.row,
                 nl.x0, nl.xi, nl.st, self.cp, pl, mu_pl, self.hist_pl, self.hst_pl, ind, mu_in,
                 self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
 

@@ -178,7 +178,7 @@ def _kick(dt, v, f, free, vpres, m):
 def euler_kv_block(nmax, dt, kv_seg_c, kv_h_c, kv_stats, x, xp, v, f, free, vpres, x_build, half_skin,
                    acc, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
-                   owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+                   owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Symplectic Euler with implicit Kelvin-Voigt: kick with the elastic and contact forces
     (``seg_c``/``h_c`` zero), :func:`kv_damp` with ``kv_seg_c``/``kv_h_c``, drift. The drift
@@ -199,7 +199,7 @@ def euler_kv_block(nmax, dt, kv_seg_c, kv_h_c, kv_stats, x, xp, v, f, free, vpre
         d2 = _drift(dt, x, xp, v, x_build)
         compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                        seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
-                       owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, x0, hist_xi, hist_st, cp,
+                       owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                        pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,
                        hst_inn)
         code = GUARD if _guarded(stats) else (REBUILD if d2 > hs2 else DONE)
