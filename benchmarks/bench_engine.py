@@ -19,6 +19,7 @@ import math
 import os
 import platform
 import time
+import zlib
 
 import numba
 import numpy as np
@@ -74,12 +75,14 @@ def _load(sim, fn):
 
 
 def _state_file(cells, gamma, mu):
-    """The cached settled state, one per version of the engine's sources (a state settled
-    under another contact law is not at rest under this one: it moves, rebuilds its
-    neighbour list and slows the timing)."""
+    """The cached settled state, one per version of the engine's sources and of the network
+    (a state settled under another contact law is not at rest under this one: it moves,
+    rebuilds its neighbour list and slows the timing)."""
     from spongemem.engine.jit import CACHE_DIR
-    return (f"/tmp/spongemem_bench_{os.path.basename(CACHE_DIR)}_{cells[0]}x{cells[1]}"
-            f"_g{gamma}_mu{mu}.npz")
+    net = sm.honeycomb(*cells, perturbation=0.05, seed=1)
+    tag = zlib.crc32(net.nodes.tobytes() + net.rod_nodes.tobytes())
+    return (f"/tmp/spongemem_bench_{os.path.basename(CACHE_DIR)}_{tag:08x}_{cells[0]}x"
+            f"{cells[1]}_g{gamma}_mu{mu}.npz")
 
 
 def compressed(cells, gamma, threads, cache=True, mu=0.5):

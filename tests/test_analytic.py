@@ -137,3 +137,50 @@ def test_modulus_check_can_fail():
     tolerance, so the check above is not vacuous."""
     ratio, _ = _honeycomb_modulus("y", nx=8, ny=8, segments=2, r_over_l=0.05)
     assert abs(ratio - 1) > 0.05
+
+
+def test_branchless_atan2_matches_atan2_over_the_circle():
+    from spongemem.engine.kernels import atan2_branchless
+    import numba
+
+    @numba.njit
+    def many(y, x):
+        out = np.empty(y.shape[0])
+        for i in range(y.shape[0]):
+            out[i] = atan2_branchless(y[i], x[i])
+        return out
+
+    phi = np.linspace(-math.pi + 1e-9, math.pi - 1e-9, 100_001)
+    for scale in (1e-9, 1e-4, 1.0, 1e3):
+        got = many(scale * np.sin(phi), scale * np.cos(phi))
+        assert np.abs(got - np.arctan2(np.sin(phi), np.cos(phi))).max() < 1e-15
+
+
+@pytest.mark.parametrize("phi_deg", [-179.0, -120.0, -30.0, 0.5, 22.6, 45.0, 100.0, 179.0])
+def test_hinge_energy_and_force_at_large_turning_angles(phi_deg):
+    """One hinge, straight at rest, turned by phi: energy k phi^2 / 2 with no wrap up to
+    +-179 degrees, and the force is minus its gradient."""
+    from spongemem.engine.contact import E_BEND
+    from spongemem.engine.kernels import _bend
+    phi = math.radians(phi_deg)
+    x = np.array([[0.0, 0.0], [1e-3, 0.0], [1e-3 + 1e-3 * math.cos(phi), 1e-3 * math.sin(phi)]])
+    hinge = np.array([[0, 1, 2]])
+    th0 = np.array([[1.0, 0.0]])
+    kb = np.array([2e-4])
+
+    def energy_force(xx):
+        fb = np.zeros((3, 2))
+        st = np.zeros(E_BEND + 64)
+        _bend(xx, np.zeros_like(xx), hinge, th0, kb, np.zeros(1), fb, 0, 1, st, 0.0)
+        return st[E_BEND], fb
+
+    U, f = energy_force(x)
+    assert U == pytest.approx(0.5 * kb[0] * phi ** 2, rel=1e-12)
+    h = 1e-9
+    for n in range(3):
+        for d in range(2):
+            xp, xm = x.copy(), x.copy()
+            xp[n, d] += h
+            xm[n, d] -= h
+            grad = (energy_force(xp)[0] - energy_force(xm)[0]) / (2 * h)
+            assert f[n, d] == pytest.approx(-grad, rel=1e-5, abs=1e-9 * abs(kb[0]) / 1e-3)

@@ -98,19 +98,19 @@ def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="since junctions and touches of two nodes count once "
-                   "(session 9) the fresh loading curve repeats the first one to 3 digits up to "
-                   "0.85 I_c, but a slip at 0.9 I_c (7.6 against 9.7 mN) happens in the first "
-                   "one only: fluctuation correlation 0.36 (node RMS 0.001 l, surface RMS "
-                   "0.002 l and dent left 0 % hold)")
+@pytest.mark.xfail(strict=False, reason="knife edge: run alone, the fresh loading curve's "
+                   "fluctuations correlate with the first by 0.85 (session 10; 0.36 in session "
+                   "9, a slip at 0.9 I_c in the first loading only); once, in a full-suite run "
+                   "of the same code, 0.97 (node RMS 0.001 l, surface RMS 0.002-0.004 l and "
+                   "dent left 0-1 % hold every time)")
 def test_quasi_static_erase_restores_the_pristine_response(tmp_path):
     """Claim 5 on the small network, moved quasi-statically as in the demo's erase check:
     indent, release (back onto the floor), re-compress and indent again at the old site. The
     network returns to the pristine one, the surface to the reference, the dent goes, and the
     fresh loading curve repeats the first one's fluctuations (measured in session 8: node RMS
-    0.001 l, surface RMS 0.017 l, dent left -1 %, correlation 1.00; session 9: see the
-    marker). Moved at I_n = 0.05 instead, the same run failed: surface RMS 0.32 l,
-    correlation 0.70 (session 8)."""
+    0.001 l, surface RMS 0.017 l, dent left -1 %, correlation 1.00; sessions 9 and 10: see
+    the marker). Moved at I_n = 0.05 instead, the same
+    run failed: surface RMS 0.32 l, correlation 0.70 (session 8)."""
     from spongemem.analysis.claims import evaluate
     from spongemem.results.rundir import load_run
 

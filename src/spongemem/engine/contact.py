@@ -435,14 +435,14 @@ def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, s
     pl[p] = (px, py, nx, ny, dux, duy, vx, vy): a point on the plane, its unit normal into the
     sample, its displacement since the last evaluation and its velocity."""
     kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
-    for n in range(lo, hi):
-        for p in range(pl.shape[0]):
-            nx, ny = pl[p, 2], pl[p, 3]
-            gap = (x[n, 0] - pl[p, 0]) * nx + (x[n, 1] - pl[p, 1]) * ny
-            delta = node_r[n] - gap
+    for p in range(pl.shape[0]):     # plane outside: its constants stay in registers
+        px, py, nx, ny = pl[p, 0], pl[p, 1], pl[p, 2], pl[p, 3]
+        for n in range(lo, hi):
+            delta = node_r[n] - (x[n, 0] - px) * nx - (x[n, 1] - py) * ny
             if delta <= 0.0:
-                hist[n, p] = 0.0
-                hst[n, p] = 0
+                if hst[n, p] != 0:      # the history is 0 wherever the state is
+                    hist[n, p] = 0.0
+                    hst[n, p] = 0
                 continue
             kn = 2.0 * kfac * node_E[n]   # rigid wall: only the rod deforms
             kt = ktr * kn

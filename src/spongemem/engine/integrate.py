@@ -67,21 +67,25 @@ def _sync(x, xp, x_build):
 
 @kernel(inline="always")
 def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
-           x_build, st):
-    """One node of the fused Verlet node pass (see :func:`_verlet_nodes`)."""
+           x_build):
+    """One node of the fused Verlet node pass (see :func:`_verlet_nodes`): returns its squared
+    displacement since the list build (m^2), gravity energy (J) and numerical damping
+    dissipation over dt (J)."""
+    eg = 0.0
+    dv = 0.0
     if mode != 0:
         fx, fy = node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v)
         f[n, 0] = fx
         f[n, 1] = fy
-        st[E_GRAV] += -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
-        st[D_VISC] += eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
+        eg = -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
+        dv = eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
         for d in range(2):
             if free[n, d]:
                 v[n, d] += 0.5 * dt * f[n, d] / m[n]
     if mode == 1:
         xp[n, 0] = x[n, 0]
         xp[n, 1] = x[n, 1]
-        return 0.0
+        return 0.0, eg, dv
     for d in range(2):
         if free[n, d]:
             v[n, d] += 0.5 * dt * f[n, d] / m[n]
@@ -89,7 +93,7 @@ def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fe
             v[n, d] = vpres[n, d]
         xp[n, d] = x[n, d]
         x[n, d] += dt * v[n, d]
-    return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2
+    return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2, eg, dv
 
 
 @kernel(parallel=True)
@@ -97,23 +101,37 @@ def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gv
                   x_build, d2c):
     """Node pass of velocity Verlet. mode 0: first half kick and drift; 1: complete the forces
     and second half kick; 2: both, fused (second half kick of this step, first half kick and
-    drift of the next). Returns the largest squared displacement since the list build (m^2)."""
+    drift of the next). Returns the largest squared displacement since the list build (m^2).
+    Energies are summed in registers (summed into ``stats`` node by node, the loop waited on
+    its own stores and ran 1.3x slower on two threads)."""
     C = stats.shape[0]
     N = x.shape[0]
     gx, gy = gvec[0], gvec[1]
-    if C == 1:
+    if C == 1:      # (a parallel region of one chunk: 70-90 us more per 16 k node step)
         d2 = 0.0
-        st = stats[0]
+        eg = 0.0
+        dv = 0.0
         for n in range(N):
-            d2 = max(d2, _vnode(n, mode, 1, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav,
-                                gx, gy, fext, eta, x_build, st))
+            a, b, e = _vnode(n, mode, 1, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
+                             fext, eta, x_build)
+            d2 = max(d2, a)
+            eg += b
+            dv += e
+        stats[0, E_GRAV] += eg
+        stats[0, D_VISC] += dv
         return d2
     for c in prange(C):
         d2 = 0.0
-        st = stats[c]
+        eg = 0.0
+        dv = 0.0
         for n in range((N * c) // C, (N * (c + 1)) // C):
-            d2 = max(d2, _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav,
-                                gx, gy, fext, eta, x_build, st))
+            a, b, e = _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
+                             fext, eta, x_build)
+            d2 = max(d2, a)
+            eg += b
+            dv += e
+        stats[c, E_GRAV] += eg
+        stats[c, D_VISC] += dv
         d2c[c] = d2
     return d2c.max()
 

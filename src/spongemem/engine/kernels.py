@@ -23,6 +23,8 @@ from spongemem.engine.contact import (BODY0, CP_GUARD, CP_KN, CP_KT, CP_MUK, CP_
 from spongemem.engine.jit import kernel
 from spongemem.engine.neighbors import NB_D2, NB_XB, NB_YB
 
+# hinges per tile of the bending loop (its buffers stay in L1)
+TILE = 128
 # Cephes atan coefficients (S. L. Moshier), relative error about 1e-16 for |t| <= 0.66
 _P0, _P1, _P2, _P3, _P4 = (-8.750608600031904122785e-1, -1.615753718733365076637e1,
                            -7.500855792314704667340e1, -1.228866684490136173410e2,
@@ -33,17 +35,24 @@ _Q0, _Q1, _Q2, _Q3, _Q4 = (2.485846490142306297962e1, 1.650270098316988542046e2,
 
 
 @kernel(inline="always")
-def atan2_fast(y, x):
-    """atan2(y, x) in rad: an inlined rational approximation (Cephes) for |y| <= 0.66 x, the
-    usual case of a hinge near its rest angle, and ``math.atan2`` otherwise. Agrees with
-    ``math.atan2`` to a few units in the last place."""
-    if x > 0.0 and abs(y) <= 0.66 * x:
-        t = y / x
-        z = t * t
-        p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
-        q = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
-        return t + t * (z * p / q)
-    return math.atan2(y, x)
+def atan2_branchless(y, x):
+    """atan2(y, x) in rad, within 5e-16 of ``math.atan2`` over the whole circle, without
+    branches or calls (so that a loop of it vectorises): octant reduction to |u| <= tan(pi/8)
+    and the Cephes rational for atan(u). Returns +pi for y = +-0, x < 0: a turning angle
+    never wraps there (see :func:`_bend`)."""
+    ax, ay = abs(x), abs(y)
+    swap = ay > ax
+    mn = ax if swap else ay
+    mx = ay if swap else ax
+    red = mn > 0.41421356237309503 * mx        # tan(pi/8)
+    u = (mn - mx if red else mn) / (mn + mx if red else mx)
+    z = u * u
+    p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
+    q = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
+    r = u + u * (z * p / q) + (0.7853981633974483 if red else 0.0)
+    r = 1.5707963267948966 - r if swap else r
+    r = math.pi - r if x < 0.0 else r
+    return -r if y < 0.0 else r
 
 
 @kernel(inline="always")
@@ -83,32 +92,52 @@ def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
 
 @kernel()
 def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
-    # th0 holds (cos, sin) of each rest turning angle
+    # Per tile of hinges: gather the edges, compute the angles and gradients in a plain loop
+    # over contiguous arrays (LLVM vectorises it; with the gathers in it, it does not, and
+    # this loop ran 1.6x slower), scatter the moments. th0 holds (cos, sin) of each rest
+    # turning angle.
     eb = 0.0
     dv = 0.0
-    for q in range(lo, hi):
-        a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
-        e1x, e1y = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
-        e2x, e2y = x[c, 0] - x[b, 0], x[c, 1] - x[b, 1]
-        # deviation from the rest turning angle, measured from e1 rotated by th0: it wraps only
-        # if the hinge is bent by pi away from rest, never at a turning angle of +-pi
-        cs, sn = th0[q, 0], th0[q, 1]
-        rx, ry = cs * e1x - sn * e1y, sn * e1x + cs * e1y
-        dth = atan2_fast(rx * e2y - ry * e2x, rx * e2x + ry * e2y)
-        gax, gay, gbx, gby, gcx, gcy = hinge_gradient(e1x, e1y, e2x, e2y)
-        M = kb[q] * dth
-        if cb[q] != 0.0:
-            rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
-                + gcx * v[c, 0] + gcy * v[c, 1]
-            M += cb[q] * rate
-            dv += cb[q] * rate * rate
-        fb[a, 0] -= M * gax
-        fb[a, 1] -= M * gay
-        fb[b, 0] -= M * gbx
-        fb[b, 1] -= M * gby
-        fb[c, 0] -= M * gcx
-        fb[c, 1] -= M * gcy
-        eb += 0.5 * kb[q] * dth * dth
+    e1x, e1y = np.empty(TILE), np.empty(TILE)
+    e2x, e2y = np.empty(TILE), np.empty(TILE)
+    cs, sn = np.empty(TILE), np.empty(TILE)
+    dth = np.empty(TILE)
+    ga0, ga1 = np.empty(TILE), np.empty(TILE)
+    gc0, gc1 = np.empty(TILE), np.empty(TILE)
+    for t0 in range(lo, hi, TILE):
+        m = min(TILE, hi - t0)
+        for k in range(m):
+            a, b, c = hinge[t0 + k, 0], hinge[t0 + k, 1], hinge[t0 + k, 2]
+            e1x[k], e1y[k] = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+            e2x[k], e2y[k] = x[c, 0] - x[b, 0], x[c, 1] - x[b, 1]
+            cs[k], sn[k] = th0[t0 + k, 0], th0[t0 + k, 1]
+        for k in range(m):
+            # deviation from the rest turning angle, measured from e1 rotated by th0: it
+            # wraps only if the hinge is bent by pi away from rest, never at a turning angle
+            # of +-pi
+            rx = cs[k] * e1x[k] - sn[k] * e1y[k]
+            ry = sn[k] * e1x[k] + cs[k] * e1y[k]
+            dth[k] = atan2_branchless(rx * e2y[k] - ry * e2x[k], rx * e2x[k] + ry * e2y[k])
+            ga0[k], ga1[k], _, _, gc0[k], gc1[k] = hinge_gradient(e1x[k], e1y[k], e2x[k],
+                                                                  e2y[k])
+        for k in range(m):
+            q = t0 + k
+            a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
+            gax, gay, gcx, gcy = ga0[k], ga1[k], gc0[k], gc1[k]
+            gbx, gby = -gax - gcx, -gay - gcy
+            M = kb[q] * dth[k]
+            if cb[q] != 0.0:
+                rate = gax * v[a, 0] + gay * v[a, 1] + gbx * v[b, 0] + gby * v[b, 1] \
+                    + gcx * v[c, 0] + gcy * v[c, 1]
+                M += cb[q] * rate
+                dv += cb[q] * rate * rate
+            fb[a, 0] -= M * gax
+            fb[a, 1] -= M * gay
+            fb[b, 0] -= M * gbx
+            fb[b, 1] -= M * gby
+            fb[c, 0] -= M * gcx
+            fb[c, 1] -= M * gcy
+            eb += 0.5 * kb[q] * dth[k] * dth[k]
     st[E_BEND] += eb
     st[D_VISC] += dv * dt
 
