@@ -104,61 +104,63 @@ change showed:
 
 - **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
   2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
-  than the initial slope (claim 8 fails there; 7.1x quasi-statically). So the summary's
+  than the initial slope (claim 8 fails there; 6.9x quasi-statically). So the summary's
   compression observables and claim 8 come from a quasi-static compression when the run has
   one as deep as its deepest rate one (here the erase check's).
 - **Re-compression after a release.** After a release the network is back within 5e-4 to
   3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
-  first compression's within 0.003 l (RMS) at I_n = 0.05, 0.002 l quasi-statically and
-  0.007 l with a rate compression and quasi-static indentation, and the fluctuations of the
-  fresh loading curve correlate with the first by 1.00, 0.98 and 1.00. Before the contact
+  first compression's within 0.003 l (RMS) at I_n = 0.05, 0.003 l quasi-statically and
+  0.004 l with a rate compression and quasi-static indentation, and the fluctuations of the
+  fresh loading curve correlate with the first by 0.99, 1.00 and 1.00. Before the contact
   distances followed the material points (session 8) the rate re-compression was chaotic
   (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically; there
-  its surface matches within 0.002-0.05 l over seeds 1-3, but the fluctuations correlate by
-  only 0.63 and 0.83 on seeds 1 and 2 (0.99 on seed 3; seed table below): the same packing,
+  its surface matches within 0.003-0.015 l over seeds 1-3, but the fluctuations correlate by
+  only 0.35 on seed 1 (1.00 and 0.99 on seeds 2 and 3; seed table below): the same packing,
   within 0.003 l, need not repeat its loading curve's fluctuations (which contacts stick
   and slip), and why on those seeds was not traced.
 - **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
-  punch's return force went negative only on samples compressed at the rate: -0.74, 0 and
-  0 mN in the demo over seeds 1-3, -0.74 mN in the motion study at the rate and -1.59 mN
-  there with the same rate-compressed sample indented quasi-statically (0 in session 8);
+  punch's return force went negative only on samples compressed at the rate: -0.72, 0 and
+  0 mN in the demo over seeds 1-3, -0.74 mN in the motion study at the rate and -1.64 mN
+  there with the same rate-compressed sample indented quasi-statically (-1.59 in session 9,
+  0 in session 8);
   the quasi-static sample gave 0. The grip, and most of the stiffness of the plastic loops,
   belong to the packing that a rate compression leaves. Presumably the drag of the moving
   sample compacts it from the plates inward; this was not tested. A quasi-static 2D sample
   shows no grip, which leaves it to the 3D networks, as the issue foresaw. Round indenters
   on rate-compressed samples (grip study, 10 x 4 network) grip at gamma = 0.6 with R =
-  0.375 mm (-0.12 mN with indenter mu = 0.5, -0.31 mN with mu = 2), not at R = 0.75 mm,
+  0.375 mm (-0.12 mN with indenter mu = 0.5, -0.33 mN with mu = 2), not at R = 0.75 mm,
   and slightly when withdrawn at I_n = 0.01 (-0.03 mN); earlier realizations of the same
   grid had it the other way round, so these are single realizations near the threshold.
   At gamma = 0.8 all four points stop on the pass-through guard (two centrelines within
   30 % of their contact distance; three of four in session 8, when a junction and a touch
   of two nodes counted several times and held the packing apart more stiffly).
 - **Dents and friction.** Quasi-statically I_d/I_c = 0.131, 0.128, 0.148 (P2 to 2, 2.5 and
-  3 l), and 0.011, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
-  0.327, 0.372, 0.323, and 0.007, 0.002. Single runs of this buckled packing scatter by
+  3 l), and 0.014, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+  0.322, 0.362, 0.322, and 0.007, 0.002. Single runs of this buckled packing scatter by
   about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
-  alone give 0.3-1.4 (with errors of 0.7-2.4) over their factor 1.5 in I_c (motion study).
+  alone give 0.2-1.5 (with errors of 0.7-2.4) over their factor 1.5 in I_c (motion study).
   The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
-  motions: at the rate alpha = 2.47, 2.47, 2.33, at or just above the top of the paper's
-  1.6-2.4 (2.44, 2.47, 2.32 in session 8; 2.07, 1.96, 1.95 before the session-8 contact
-  distances), quasi-statically 3.86, 4.18, 1.68. Quasi-static loops to 1 l are nearly closed
-  on seeds 1 and 2 (29 and 90 nJ against 500 and 406 nJ at the rate, I_d/I_c <= 0.07): that
-  packing answers a shallow punch elastically and yields from about 2 l, so over 1-3 l its
-  exponent measures the onset of yield; on seed 3 it yields from the start (562 nJ,
-  I_d/I_c = 0.34) and the exponent is 1.68. The paper's 1-18 mm are 2-36 rod lengths, far
+  motions: at the rate alpha = 2.44, 2.46, 2.33, at or just above the top of the paper's
+  1.6-2.4 (2.47, 2.47, 2.33 in session 9, 2.44, 2.47, 2.32 in session 8; 2.07, 1.96, 1.95
+  before the session-8 contact distances), quasi-statically 3.85, 3.20, 1.66 (3.86, 4.18,
+  1.68 in session 9). Quasi-static loops to 1 l are nearly closed on seeds 1 and 2 (29 and
+  88 nJ against 515 and 407 nJ at the rate, I_d/I_c <= 0.07): that packing answers a shallow
+  punch elastically and yields from about 2 l, so over 1-3 l its exponent measures the onset
+  of yield; on seed 3 it yields from the start (580 nJ, I_d/I_c = 0.41) and the exponent is
+  1.66. The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
   l was not tested (the demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  5-9 % quasi-statically and stays below it before on seeds 1 and 2 (on seed 3 it rises
-  above a dip of the envelope before), and on none at I_n = 0.05 (join errors 4, 15, 32 %;
-  on seed 1 the reload rises above the envelope before). Over the five realizations of this
-  study so far (the engine's rounding changed twice, the contact distances once, the
-  counting of junction and node-node touches once) that is fourteen of fifteen
-  quasi-statically and two of fifteen at the rate. The envelope is steep there
+  4-8 % quasi-statically and stays below it before on seeds 1 and 2 (on seed 3 it rises
+  above a dip of the envelope before), and on none at I_n = 0.05 (join errors 9, 15, 31 %;
+  on seed 1 the reload rises above the envelope before). Over the six realizations of this
+  study so far (the engine's rounding changed three times, the contact distances once, the
+  counting of junction and node-node touches once) that is sixteen of eighteen
+  quasi-statically and two of eighteen at the rate. The envelope is steep there
   (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
   l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
   packing shifted by that much (not
@@ -178,21 +180,23 @@ The demo config with network seed 1 (the default), 2 and 3, one run each
 | claim | seed 1 | seed 2 | seed 3 |
 |---|---|---|---|
 | 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.33, 0.37, 0.32 | 0.34, 0.38, 0.40 | 0.14, 0.14, 0.15 |
+| 2 plastic I_d/I_c | 0.32, 0.36, 0.32 | 0.34, 0.38, 0.40 | 0.15, 0.14, 0.15 |
 | 3 mu = 0 I_d/I_c | 0.007, 0.002 | 0.33, 0.22 | 0.17, 0.13 |
-| 4 min F_ind (mN) | -0.74 | 0 | 0 |
-| 5 surface RMS, dent left, correlation | 0.003 l, 1 %, 0.63 | 0.050 l, -11 %, 0.83 | 0.002 l, 1 %, 0.99 |
-| 6 alpha (P1 loops, 1-3 l) | 2.46 +- 0.07 | 2.50 +- 0.13 | 2.27 +- 0.13 |
+| 4 min F_ind (mN) | -0.72 | 0 | 0 |
+| 5 surface RMS, dent left, correlation | 0.004 l, -1 %, 0.35 | 0.015 l, -5 %, 1.00 | 0.003 l, 0 %, 0.99 |
+| 6 alpha (P1 loops, 1-3 l) | 2.43 +- 0.05 | 2.50 +- 0.13 | 2.28 +- 0.12 |
 | 7 D elastic, plastic (mm) | 0.31, 0.17 (unconstrained) | 0.30, 0.22 | 0.29, 0.22 |
-| 8 plateau slope ratio | 6.9 | 14.1 | 18.5 |
-| 9 join error, below before | 4 %, no | 15 %, yes | 29 %, yes |
+| 8 plateau slope ratio | 6.9 | 14.4 | 13.9 |
+| 9 join error, below before | 9 %, no | 15 %, yes | 31 %, yes |
 
-Claims 1, 2 and 8 hold on all three seeds; claims 3, 4, 5 and 6 on one each (alpha 2.46 and
-2.50 on seeds 1 and 2 are 0.06-0.1 above the paper's range; the erase check's re-compressed
-surface matches the reference within 0.002-0.05 l on all three, but the fresh loading
-curve's fluctuations correlate with the first by only 0.63 and 0.83 on seeds 1 and 2). In
-session 8, before a junction and a touch of two nodes were counted once, claim 5 held on two
-seeds. Claim 7 fails on all three for want of free surface (1.5-1.9 D beside the punch
+Claims 1, 2 and 8 hold on all three seeds, claim 5 on two, claims 3, 4 and 6 on one each
+(alpha 2.43 and 2.50 on seeds 1 and 2 are 0.03-0.1 above the paper's range; the erase
+check's re-compressed surface matches the reference within 0.003-0.015 l on all three, but
+on seed 1 the fresh loading curve's fluctuations correlate with the first by only 0.35).
+Claim 5 held on two seeds in session 8 as well, on one in session 9 (0.63 and 0.83 on seeds
+1 and 2): with the same physics, other last bits (session 10's bending kernel) moved seed
+2's correlation from 0.83 to 1.00 and seed 1's from 0.63 to 0.35, so that claim is a
+realization on the edge of the criterion. Claim 7 fails on all three for want of free surface (1.5-1.9 D beside the punch
 against the 5 D asked for), although on seeds 2 and 3 the plastic D is below the elastic one
 by more than its error (the localisation study below measures D on a wide sample). Claim 3
 fails on seeds 2 and 3 because the frictionless packing keeps dents as large as the
@@ -219,8 +223,10 @@ segment (0, i.e. no contact, when that segment shared a junction with the other)
 node counts its own touches. Session 9 changed how touches are counted: a node touching a
 junction counts it once (before, once per rod meeting there: a rod tip on a T junction felt
 4x one contact), and a touch of two nodes, which both count, is weighted by how deep each
-lies in the other's normal cone so that it counts once (before, twice). Every number and
-study table in this report was re-measured after that change (session 9).
+lies in the other's normal cone so that it counts once (before, twice). Session 10 made the
+kernels faster; the bending loop's vectorised atan2 differs from math.atan2 in the last bits,
+which changes the rounding again (the demo's seed 1 I_d/I_c moved by at most 0.01). Every
+number and study table in this report was re-measured after that (session 10).
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
 mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k
@@ -235,7 +241,8 @@ with junctions and node-node touches counted once, 2e-4, and they fail above 2e-
 the same loops round the nodes that carry the capped residuals pick up at most 5e-10 J
 (|F| x radius is 1-3e-7 J there). After session 8 the control
 alone capped 4 of 13 rounds (41 k evaluations); the whole demo now caps 4 of 230
-relaxations on seed 1 (4 in session 8, 13 before it), 3 and 3 on seeds 2 and 3 (6 and 3). What still holds those back was not traced; the plates
+relaxations on seed 1 (4 in sessions 8 and 9, 13 before), 2 and 3 on seeds 2 and 3 (3 and 3
+in session 9). What still holds those back was not traced; the plates
 and floor keep their friction in the control. With `rest_fraction` = 0.9 the fused material
 of the junctions repelled once compressed by a tenth, a second, stiff junction spring:
 the demo (seed 1, before the preconditioner fix of session 8) capped 23 relaxations and
@@ -250,7 +257,7 @@ and motion, 3 seeds):
   18-28 %), the free-amplitude D 0.50, 5.2 and 1.8 mm, with A = 0.29-0.52 I_c: on seed 1 the
   dent is more localised than the elastic one (0.20 +- 0.04 against 0.28 +- 0.03 mm), on
   seeds 2 and 3 the punch pushes down most of the top. The dents scatter: I_d/I_c = 0.031,
-  0.18, 0.079 (localisation study, session 9).
+  0.18, 0.079 (localisation study, session 10; the same to two digits in session 9).
 
 Quasi-statically (same sample, seeds 1 and 2, throwaway script, measured before the chunking
 change and the session-8 contact distances) the ordering was the same:
