@@ -99,10 +99,11 @@ def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason="knife edge: run alone, the fresh loading curve's "
-                   "fluctuations correlate with the first by 0.85 (session 10; 0.36 in session "
-                   "9, a slip at 0.9 I_c in the first loading only); once, in a full-suite run "
-                   "of the same code, 0.97 (node RMS 0.001 l, surface RMS 0.002-0.004 l and "
-                   "dent left 0-1 % hold every time)")
+                   "fluctuations correlate with the first by 0.85 (three runs, session 10; 0.36 "
+                   "in session 9, a slip at 0.9 I_c in the first loading only); in two of three "
+                   "full-suite runs of the same code 0.97 (CI's clean clone one of them), why "
+                   "not traced (node RMS 0.001 l, surface RMS 0.002-0.004 l and dent left 0-1 % "
+                   "hold every time)")
 def test_quasi_static_erase_restores_the_pristine_response(tmp_path):
     """Claim 5 on the small network, moved quasi-statically as in the demo's erase check:
     indent, release (back onto the floor), re-compress and indent again at the old site. The
