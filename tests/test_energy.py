@@ -67,6 +67,16 @@ def test_determinism():
     np.testing.assert_array_equal(a.hist_pl, b.hist_pl)
 
 
+def test_default_threads_do_not_follow_the_previous_simulation():
+    """A simulation sets numba's thread count; the next one with the default must not take
+    it (its chunking, hence its rounding, would depend on what ran before)."""
+    import numba
+    net = sm.honeycomb(4, 3, perturbation=0.05, seed=1)
+    Simulation(net, threads=1)._evaluate(0.0)
+    assert numba.get_num_threads() == 1
+    assert Simulation(net).threads == numba.config.NUMBA_NUM_THREADS
+
+
 def _bent_rod_probe(turn, tip0=None, tail0=None, rest=0.5):
     """A two-segment rod (segments of length h) bent by ``turn`` (rad) at node 1 and a
     one-segment probe rod (nodes 3, 4) of length h / 2 whose tip is placed near the joint,

@@ -54,8 +54,9 @@ class Simulation:
     dt : float, optional
         Time step in s; default :func:`~spongemem.engine.model.stable_dt` with ``safety``.
     threads : int, optional
-        Number of threads (default: numba's); networks of fewer than ``NODES_PER_CHUNK``
-        nodes per thread use fewer. Results are reproducible for a given thread count.
+        Number of threads (default: all of numba's, ``NUMBA_NUM_THREADS``); networks of fewer
+        than ``NODES_PER_CHUNK`` nodes per thread use fewer. Results are reproducible for a
+        given thread count.
     viscosity : {"auto", "explicit", "implicit"}
         How Kelvin-Voigt dashpots are integrated: ``explicit`` inside the force pass (the step
         shrinks to about 1 / (omega^2 tau)), ``implicit`` element by element after each step at
@@ -121,7 +122,9 @@ class Simulation:
         require(self.dt > 0, "dt", f"must be > 0 s, got {self.dt}")
         # FIRE relaxes without Kelvin-Voigt viscosity, so its step is the elastic one
         self.dt_static = min(dt_el, 10 * self.dt) if dt is None else self.dt
-        self.threads = int(threads or numba.get_num_threads())
+        # all of numba's threads, not its current setting: each simulation sets that, and a
+        # default one would take its chunking, hence its rounding, from the one before
+        self.threads = int(threads or numba.config.NUMBA_NUM_THREADS)
         require(1 <= self.threads <= numba.config.NUMBA_NUM_THREADS, "threads",
                 f"must be in [1, {numba.config.NUMBA_NUM_THREADS}], got {self.threads}")
         # bodies
