@@ -96,43 +96,42 @@ def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fe
     return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2, eg, dv
 
 
+@kernel(inline="always")
+def _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
+            x_build, st):
+    """Nodes lo..hi of the Verlet node pass into statistics row ``st``; returns their largest
+    squared displacement since the list build (m^2). Energies are summed in registers
+    (summed into ``st`` node by node, the loop waited on its own stores and ran 1.3x slower
+    on two threads)."""
+    d2 = 0.0
+    eg = 0.0
+    dv = 0.0
+    for n in range(lo, hi):
+        a, b, e = _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
+                         fext, eta, x_build)
+        d2 = max(d2, a)
+        eg += b
+        dv += e
+    st[E_GRAV] += eg
+    st[D_VISC] += dv
+    return d2
+
+
 @kernel(parallel=True)
 def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
                   x_build, d2c):
     """Node pass of velocity Verlet. mode 0: first half kick and drift; 1: complete the forces
     and second half kick; 2: both, fused (second half kick of this step, first half kick and
-    drift of the next). Returns the largest squared displacement since the list build (m^2).
-    Energies are summed in registers (summed into ``stats`` node by node, the loop waited on
-    its own stores and ran 1.3x slower on two threads)."""
+    drift of the next). Returns the largest squared displacement since the list build (m^2)."""
     C = stats.shape[0]
     N = x.shape[0]
     gx, gy = gvec[0], gvec[1]
     if C == 1:      # (a parallel region of one chunk: 70-90 us more per 16 k node step)
-        d2 = 0.0
-        eg = 0.0
-        dv = 0.0
-        for n in range(N):
-            a, b, e = _vnode(n, mode, 1, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
-                             fext, eta, x_build)
-            d2 = max(d2, a)
-            eg += b
-            dv += e
-        stats[0, E_GRAV] += eg
-        stats[0, D_VISC] += dv
-        return d2
+        return _vchunk(0, N, mode, 1, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
+                       fext, eta, x_build, stats[0])
     for c in prange(C):
-        d2 = 0.0
-        eg = 0.0
-        dv = 0.0
-        for n in range((N * c) // C, (N * (c + 1)) // C):
-            a, b, e = _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
-                             fext, eta, x_build)
-            d2 = max(d2, a)
-            eg += b
-            dv += e
-        stats[c, E_GRAV] += eg
-        stats[c, D_VISC] += dv
-        d2c[c] = d2
+        d2c[c] = _vchunk((N * c) // C, (N * (c + 1)) // C, mode, C, dt, x, xp, v, f, fbuf,
+                         free, vpres, m, m_grav, gx, gy, fext, eta, x_build, stats[c])
     return d2c.max()
 
 
