@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from spongemem.engine.cone import pair_weight
 from spongemem.engine.geometry import (point_rect, point_seg_offset, point_seg_param,
                                        point_seg_within)
@@ -19,6 +21,8 @@ E_STRETCH, E_BEND, E_CN, E_CT, E_GRAV, D_FRIC, D_VISC, MAX_OVL, N_CONT, N_STICK,
 CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD, CP_REST = range(7)
 # width of the ramp of a node's depth in another node's normal cone, in sums of the radii
 CONE_RAMP = 0.25
+
+_ONE = np.uint64(1)
 
 
 @kernel(inline="always")
@@ -227,8 +231,9 @@ def _piece_near(x, xn, yn, seg, nb_j, nb_p, hist_st, lo, hi):
     """False if node n at (xn, yn) touches none of the records lo..hi and none holds
     tangential history: then they add nothing (no record is active, no joint or node of them
     is within reach). Most candidates are beyond reach; this test has no division."""
-    for q in range(lo, hi):
-        c, d = seg[nb_j[q], 0], seg[nb_j[q], 1]
+    for q in range(np.uint64(lo), np.uint64(hi)):    # (unsigned: no wraparound tests)
+        j = np.uint64(nb_j[q])
+        c, d = np.uint64(seg[j, 0]), np.uint64(seg[j, 1])
         if hist_st[q] != 0 or point_seg_within(xn, yn, x[c, 0], x[c, 1], x[d, 0], x[d, 1],
                                                abs(nb_p[q, NB_DC])):
             return True
@@ -268,19 +273,20 @@ def node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_pt
     the material points (:func:`rest_distance`).
     """
     ktr, mus, muk, gfrac, rest = cp[CP_KT], cp[CP_MUS], cp[CP_MUK], cp[CP_GUARD], cp[CP_REST]
-    for n in range(lo, hi):
-        e = nb_ptr[n]
-        e1 = nb_ptr[n + 1]
+    for un in range(np.uint64(lo), np.uint64(hi)):     # (unsigned: no wraparound tests)
+        e = nb_ptr[un]
+        e1 = nb_ptr[un + _ONE]
         if e == e1:
             continue
-        xn, yn = x[n, 0], x[n, 1]
         # Most rows: n and the ends of its candidates have each been at most their largest
         # displacements since the build away (n's own, dmax), so a row that cleared contact
         # by more than their sum then, with no tangential history, has not touched since
         # (and holds none now: the bound only grows), and adds nothing
-        gm = nb_row[n, NB_GAP] - dmax
-        if gm > 0.0 and gm * gm > nb_row[n, NB_D2]:
+        gm = nb_row[un, NB_GAP] - dmax
+        if gm > 0.0 and gm * gm > nb_row[un, NB_D2]:
             continue
+        n = np.int64(un)
+        xn, yn = x[n, 0], x[n, 1]
         if not _piece_near(x, xn, yn, seg, nb_j, nb_p, hist_st, e, e1):
             continue
         i = owner[n]
@@ -437,7 +443,7 @@ def _planes(x, xp, v, node_r, node_E, m, pl, pl_mu, hist, hst, cp, fb, lo, hi, s
     kfac, ktr, zeta = cp[CP_KN], cp[CP_KT], cp[CP_ZETA]
     for p in range(pl.shape[0]):     # plane outside: its constants stay in registers
         px, py, nx, ny = pl[p, 0], pl[p, 1], pl[p, 2], pl[p, 3]
-        for n in range(lo, hi):
+        for n in range(np.uint64(lo), np.uint64(hi)):   # (unsigned: no wraparound tests)
             delta = node_r[n] - (x[n, 0] - px) * nx - (x[n, 1] - py) * ny
             if delta <= 0.0:
                 if hst[n, p] != 0:      # the history is 0 wherever the state is

@@ -12,8 +12,8 @@ import numpy as np
 from numba import prange
 
 from spongemem.engine.jit import kernel
-from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, compute_forces,
-                                      element_forces, node_force)
+from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, add_buffers,
+                                      compute_forces, element_forces, nodal_force)
 
 DONE, REBUILD, GUARD, MAXITER = 0, 1, 2, 3
 
@@ -66,26 +66,17 @@ def _sync(x, xp, x_build):
 
 
 @kernel(inline="always")
-def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
-           x_build):
-    """One node of the fused Verlet node pass (see :func:`_verlet_nodes`): returns its squared
-    displacement since the list build (m^2), gravity energy (J) and numerical damping
-    dissipation over dt (J)."""
-    eg = 0.0
-    dv = 0.0
-    if mode != 0:
-        fx, fy = node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v)
-        f[n, 0] = fx
-        f[n, 1] = fy
-        eg = -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
-        dv = eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
-        for d in range(2):
-            if free[n, d]:
-                v[n, d] += 0.5 * dt * f[n, d] / m[n]
-    if mode == 1:
-        xp[n, 0] = x[n, 0]
-        xp[n, 1] = x[n, 1]
-        return 0.0, eg, dv
+def _kick(n, dt, v, f, free, m):
+    """Node n's second half kick."""
+    for d in range(2):
+        if free[n, d]:
+            v[n, d] += 0.5 * dt * f[n, d] / m[n]
+
+
+@kernel(inline="always")
+def _vdrift(n, dt, x, xp, v, f, free, vpres, m, x_build):
+    """Node n's first half kick (fixed DOFs take ``vpres``) and drift; returns its squared
+    displacement since the list build (m^2)."""
     for d in range(2):
         if free[n, d]:
             v[n, d] += 0.5 * dt * f[n, d] / m[n]
@@ -93,25 +84,44 @@ def _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fe
             v[n, d] = vpres[n, d]
         xp[n, d] = x[n, d]
         x[n, d] += dt * v[n, d]
-    return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2, eg, dv
+    return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2
 
 
-@kernel(inline="always")
+@kernel()
 def _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
             x_build, st):
-    """Nodes lo..hi of the Verlet node pass into statistics row ``st``; returns their largest
-    squared displacement since the list build (m^2). Energies are summed in registers
-    (summed into ``st`` node by node, the loop waited on its own stores and ran 1.3x slower
-    on two threads)."""
+    """Nodes lo..hi of the Verlet node pass (see :func:`_verlet_nodes`) into statistics row
+    ``st``; returns their largest squared displacement since the list build (m^2).
+
+    One loop per mode, with no test of the mode inside (with it, this function compiled on its
+    own ran 20x slower; not traced further), over unsigned indices: numba tests every access
+    by a signed index it cannot prove non-negative for wraparound, and the pass ran 2x slower.
+    The other chunks' buffers are added in loops of their own; energies are summed in
+    registers."""
+    lo, hi = np.uint64(lo), np.uint64(hi)
     d2 = 0.0
     eg = 0.0
     dv = 0.0
-    for n in range(lo, hi):
-        a, b, e = _vnode(n, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
-                         fext, eta, x_build)
-        d2 = max(d2, a)
-        eg += b
-        dv += e
+    if mode != 0:
+        add_buffers(lo, hi, C, f, fbuf)
+    if mode == 0:
+        for n in range(lo, hi):
+            d2 = max(d2, _vdrift(n, dt, x, xp, v, f, free, vpres, m, x_build))
+    elif mode == 1:
+        for n in range(lo, hi):
+            a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
+            _kick(n, dt, v, f, free, m)
+            eg += a
+            dv += b
+            xp[n, 0] = x[n, 0]
+            xp[n, 1] = x[n, 1]
+    else:
+        for n in range(lo, hi):
+            a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
+            _kick(n, dt, v, f, free, m)
+            eg += a
+            dv += b
+            d2 = max(d2, _vdrift(n, dt, x, xp, v, f, free, vpres, m, x_build))
     st[E_GRAV] += eg
     st[D_VISC] += dv
     return d2

@@ -70,8 +70,8 @@ def hinge_gradient(e1x, e1y, e2x, e2y):
 def _stretch(x, v, seg, l0, k, c, fb, lo, hi, st, dt):
     es = 0.0
     dv = 0.0
-    for q in range(lo, hi):
-        a, b = seg[q, 0], seg[q, 1]
+    for q in range(np.uint64(lo), np.uint64(hi)):
+        a, b = np.uint64(seg[q, 0]), np.uint64(seg[q, 1])
         dx, dy = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
         L = math.sqrt(dx * dx + dy * dy)
         ux, uy = dx / L, dy / L
@@ -107,10 +107,11 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
     for t0 in range(lo, hi, TILE):
         m = min(TILE, hi - t0)
         for k in range(m):
-            a, b, c = hinge[t0 + k, 0], hinge[t0 + k, 1], hinge[t0 + k, 2]
+            q = np.uint64(t0 + k)
+            a, b, c = np.uint64(hinge[q, 0]), np.uint64(hinge[q, 1]), np.uint64(hinge[q, 2])
             e1x[k], e1y[k] = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
             e2x[k], e2y[k] = x[c, 0] - x[b, 0], x[c, 1] - x[b, 1]
-            cs[k], sn[k] = th0[t0 + k, 0], th0[t0 + k, 1]
+            cs[k], sn[k] = th0[q, 0], th0[q, 1]
         for k in range(m):
             # deviation from the rest turning angle, measured from e1 rotated by th0: it
             # wraps only if the hinge is bent by pi away from rest, never at a turning angle
@@ -121,8 +122,8 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
             ga0[k], ga1[k], _, _, gc0[k], gc1[k] = hinge_gradient(e1x[k], e1y[k], e2x[k],
                                                                   e2y[k])
         for k in range(m):
-            q = t0 + k
-            a, b, c = hinge[q, 0], hinge[q, 1], hinge[q, 2]
+            q = np.uint64(t0 + k)
+            a, b, c = np.uint64(hinge[q, 0]), np.uint64(hinge[q, 1]), np.uint64(hinge[q, 2])
             gax, gay, gcx, gcy = ga0[k], ga1[k], gc0[k], gc1[k]
             gbx, gby = -gax - gcx, -gay - gcy
             M = kb[q] * dth[k]
@@ -188,7 +189,7 @@ def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
                    hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
     """Element and contact forces (N): chunk 0 into ``f``, chunk c > 0 into ``fbuf[c]``; the
-    caller adds the buffers and the nodal forces (:func:`node_force`). One chunk runs serially."""
+    caller adds the buffers and the nodal forces (:func:`add_buffers`, :func:`nodal_force`). One chunk runs serially."""
     C = stats.shape[0]
     dmax = build_displacement(x, nb_row)
     if C == 1:
@@ -208,32 +209,49 @@ def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
 
 
 @kernel(inline="always")
-def node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v):
-    """Total force (N) on node n: chunk buffers, gravity, applied force, numerical damping."""
-    fx = f[n, 0]
-    fy = f[n, 1]
+def add_buffers(lo, hi, C, f, fbuf):
+    """Add the buffers of chunks 1..C-1 into ``f`` (N) at nodes lo..hi (unsigned indices: see
+    :func:`_node_totals`)."""
     for c in range(1, C):
-        fx += fbuf[c, n, 0]
-        fy += fbuf[c, n, 1]
-    fx += m_grav[n] * gx + fext[n, 0] - eta * m[n] * v[n, 0]
-    fy += m_grav[n] * gy + fext[n, 1] - eta * m[n] * v[n, 1]
-    return fx, fy
+        for n in range(lo, hi):
+            f[n, 0] += fbuf[c, n, 0]
+            f[n, 1] += fbuf[c, n, 1]
+
+
+@kernel(inline="always")
+def nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta):
+    """Add gravity, the applied force and numerical damping into ``f[n]`` (N); returns node
+    n's gravity energy (J) and its damping dissipation over dt (J)."""
+    f[n, 0] += m_grav[n] * gx + fext[n, 0] - eta * m[n] * v[n, 0]
+    f[n, 1] += m_grav[n] * gy + fext[n, 1] - eta * m[n] * v[n, 1]
+    return -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1]), \
+        eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
+
+
+@kernel()
+def _node_totals(lo, hi, C, dt, x, v, f, fbuf, m, m_grav, gx, gy, fext, eta, st):
+    """Total forces (N) of nodes lo..hi into ``f``, their gravity energy and damping
+    dissipation into ``st``. Over unsigned indices: numba tests every access by a signed
+    index it cannot prove non-negative for wraparound (2x slower here)."""
+    lo, hi = np.uint64(lo), np.uint64(hi)
+    add_buffers(lo, hi, C, f, fbuf)
+    eg = 0.0
+    dv = 0.0
+    for n in range(lo, hi):
+        a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
+        eg += a
+        dv += b
+    st[E_GRAV] += eg
+    st[D_VISC] += dv
 
 
 @kernel(parallel=True)
 def _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta):
     C = stats.shape[0]
     N = x.shape[0]
-    gx, gy = gvec[0], gvec[1]
     for c in prange(C):
-        egrav = 0.0
-        dglob = 0.0
-        for n in range((N * c) // C, (N * (c + 1)) // C):
-            f[n, 0], f[n, 1] = node_force(n, C, f, fbuf, m, m_grav, gx, gy, fext, eta, v)
-            egrav += -m_grav[n] * (gx * x[n, 0] + gy * x[n, 1])
-            dglob += eta * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2) * dt
-        stats[c, E_GRAV] += egrav
-        stats[c, D_VISC] += dglob
+        _node_totals((N * c) // C, (N * (c + 1)) // C, C, dt, x, v, f, fbuf, m, m_grav,
+                     gvec[0], gvec[1], fext, eta, stats[c])
 
 
 @kernel()
