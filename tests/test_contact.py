@@ -214,3 +214,61 @@ def test_contact_uniform_along_a_rod(junction, overlap):
         assert np.abs(sim.f.sum(0)).max() < 1e-9 * abs(F[1])     # action and reaction
         if not junction:
             assert sim.contact_summary()["contacts"] == 1
+
+
+def test_rest_clearance_bounds_the_cut_clearance():
+    """The row skip's clearance of a pair with a cut contact distance is a lower bound of
+    min_t |x_n - s(t)| - rest d0(t) over the segment, and within L / REST_SAMPLES of it."""
+    from spongemem.engine.neighbors import REST_SAMPLES, _rest_clearance
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 1.0, 4001)
+    for _ in range(300):
+        x0 = rng.normal(size=(3, 2))
+        x = x0 + 0.3 * rng.normal(size=(3, 2))
+        rest = rng.uniform(0.2, 0.9)
+        s = x[1] + t[:, None] * (x[2] - x[1])
+        s0 = x0[1] + t[:, None] * (x0[2] - x0[1])
+        h = np.linalg.norm(x[0] - s, axis=1) - rest * np.linalg.norm(x0[0] - s0, axis=1)
+        L = np.linalg.norm(x[2] - x[1]) + rest * np.linalg.norm(x0[2] - x0[1])
+        g = _rest_clearance(x, x0, 0, 1, 2, rest)
+        assert g <= h.min() + 1e-12
+        assert g >= h.min() - L / REST_SAMPLES
+
+
+def test_row_skip_changes_no_force():
+    """Rows the force kernels skip (clear of contact since the list build, by the bound on
+    how far their nodes moved) add nothing: the forces, energies and contact counts are the
+    same with every row evaluated. On thick rods (r / l = 0.16, the demo's), where every
+    candidate pair has its contact distance cut by the pristine one, most rows are skipped."""
+    import spongemem as sm
+    from spongemem.engine import Plate
+    from spongemem.engine.kernels import compute_forces
+    from spongemem.engine.neighbors import NB_GAP
+    net = sm.honeycomb(10, 5, l=5e-4, r=8e-5, perturbation=0.05, seed=1)
+    sim = Simulation(net, contact=Contact(mu=0.5), floor=Floor(mu=0.5), threads=1,
+                     plates=(Plate(0.0, "left", mu=0.5), Plate(net.width, "right", mu=0.5)))
+    sim.plates[1].velocity[:] = (-2.0, 0.0)       # to gamma = 0.57 in 6000 steps
+    sim.run(6000)
+    sim.plates[1].velocity[:] = 0.0
+    sim.run(300)
+    nl = sim.neighbors
+    assert sim.contact_summary()["contacts"] > 20 and np.max(nl.row[:, 3]) > 0
+    pl, mu_pl, ind, mu_in = sim._pack()
+    saved = [a.copy() for a in (sim.xp, nl.xi, nl.st, sim.hist_pl, sim.hst_pl)]
+    out = []
+    for skip in (True, False):
+        for a, b in zip((sim.xp, nl.xi, nl.st, sim.hist_pl, sim.hst_pl), saved):
+            a[:] = b
+        row = nl.row.copy()
+        if not skip:
+            nl.row[:, NB_GAP] = -np.inf
+        else:
+            d = np.sqrt(np.max(nl.row[:, 3]))
+            skipped = np.mean(nl.row[:, NB_GAP] - d > np.sqrt(nl.row[:, 3]))
+        f = np.zeros_like(sim.f)
+        compute_forces(sim.x, sim.xp, sim.v, sim.dt, f, *sim._args(pl, mu_pl, ind, mu_in))
+        out.append((f, sim.stats_raw.copy(), nl.xi.copy(), nl.st.copy()))
+        nl.row[:] = row
+    for a, b in zip(*out):
+        np.testing.assert_array_equal(a, b)
+    assert skipped > 0.3        # (0.48 here; none with the sum of the radii as the bound)

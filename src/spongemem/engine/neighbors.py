@@ -34,6 +34,8 @@ GAP_ROUND = 1e-9
 # rest_distance is the sum of the radii wherever rest d0 >= 1.1 cap (its blend ends there):
 # pairs whose pristine distance keeps clear of that, with a margin, are never cut
 CUT_BLEND = 1.2
+# samples along a segment of the clearance of a pair with a cut contact distance
+REST_SAMPLES = 8
 
 
 @kernel()
@@ -154,8 +156,30 @@ def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
             nb_p[e, NB_GT] = 2.0 * zeta * math.sqrt(ktr * kn * meff)
 
 
+@kernel(inline="always")
+def _rest_clearance(x, x0, n, c, d, rest):
+    """A lower bound (m) over t in [0, 1] of |x_n - s(t)| - rest d0(t), with s(t) the point at t
+    of segment c-d and d0(t) its pristine distance to n: the clearance of a pair whose contact
+    distance is cut by the pristine one (it is at most rest d0(t), see
+    :func:`~spongemem.engine.contact.rest_distance`). Both terms are norms of affine functions
+    of t, so their difference changes at most by L = |d - c| + rest |d0 - c0| per unit t;
+    sampled at REST_SAMPLES + 1 points, the minimum is the least sample less L / (2 samples)."""
+    ux, uy = x[n, 0] - x[c, 0], x[n, 1] - x[c, 1]
+    wx, wy = x[d, 0] - x[c, 0], x[d, 1] - x[c, 1]
+    ax, ay = x0[n, 0] - x0[c, 0], x0[n, 1] - x0[c, 1]
+    bx, by = x0[d, 0] - x0[c, 0], x0[d, 1] - x0[c, 1]
+    g = np.inf
+    for k in range(REST_SAMPLES + 1):
+        t = k / REST_SAMPLES
+        h = math.sqrt((ux - t * wx) ** 2 + (uy - t * wy) ** 2) \
+            - rest * math.sqrt((ax - t * bx) ** 2 + (ay - t * by) ** 2)
+        g = min(g, h)
+    L = math.sqrt(wx * wx + wy * wy) + rest * math.sqrt(bx * bx + by * by)
+    return g - L / (2.0 * REST_SAMPLES)
+
+
 @kernel(parallel=True)
-def _rows(x, seg, ptr, nb_j, nb_p, stt, row):
+def _rows(x, x0, seg, ptr, nb_j, nb_p, stt, rest, row):
     for n in prange(ptr.shape[0] - 1):
         row[n, NB_XB] = x[n, 0]
         row[n, NB_YB] = x[n, 1]
@@ -168,7 +192,13 @@ def _rows(x, seg, ptr, nb_j, nb_p, stt, row):
             c, d = seg[nb_j[e], 0], seg[nb_j[e], 1]
             _, dx, dy = point_seg_offset(x[n, 0], x[n, 1], x[c, 0], x[c, 1], x[d, 0], x[d, 1])
             dc = abs(nb_p[e, NB_DC])
-            g = min(g, math.sqrt(dx * dx + dy * dy) - (1.0 + GAP_ROUND) * dc)
+            ge = math.sqrt(dx * dx + dy * dy) - (1.0 + GAP_ROUND) * dc
+            if nb_p[e, NB_DC] < 0.0:
+                # the contact distance is also at most rest d0(t): most such pairs (rods
+                # beside a junction, the rod's own farther segments on thick rods) sit well
+                # inside the sum of the radii, and the first bound alone never clears them
+                ge = max(ge, _rest_clearance(x, x0, n, c, d, rest) - GAP_ROUND * dc)
+            g = min(g, ge)
         row[n, NB_GAP] = g
 
 
@@ -253,7 +283,7 @@ class NeighborList:
         _carry(self.ptr, self.j, self.xi, self.st, ptr, nb_j, xi, stt)
         self.ptr, self.j, self.p, self.xi, self.st = ptr, nb_j, nb_p, xi, stt
         self.row = np.empty((N, 4))
-        _rows(x, self.seg, ptr, nb_j, nb_p, stt, self.row)
+        _rows(x, self.x0, self.seg, ptr, nb_j, nb_p, stt, float(self.cp[CP_REST]), self.row)
         self.x_build = x.copy()
         if bodies is not None:
             self.body_build = np.array(bodies, float).reshape(-1, 2)
