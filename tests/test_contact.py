@@ -253,6 +253,9 @@ def test_row_skip_changes_no_force():
     sim.run(300)
     nl = sim.neighbors
     assert sim.contact_summary()["contacts"] > 20 and np.max(nl.row[:, 3]) > 0
+    # the Verlet node pass keeps each node's largest squared displacement since the build
+    disp2 = ((sim.x - nl.x_build) ** 2).sum(axis=1)
+    assert np.all(nl.row[:, 3] >= disp2 * (1 - 1e-12)) and np.max(disp2) > 0
     pl, mu_pl, ind, mu_in = sim._pack()
     saved = [a.copy() for a in (sim.xp, nl.xi, nl.st, sim.hist_pl, sim.hst_pl)]
     out = []
@@ -272,3 +275,55 @@ def test_row_skip_changes_no_force():
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
     assert skipped > 0.3        # (0.48 here; none with the sum of the radii as the bound)
+
+
+@pytest.mark.parametrize("shape", ["round", "flat"])
+def test_chunk_write_ranges_cover_every_write(monkeypatch, shape):
+    """Of two work chunks, each zeroes and writes only its range of nodes of its own force
+    buffer (Simulation.touched_ranges): with every buffer's range the whole network instead,
+    the forces are the same, so no write falls outside a range. And two chunks give the
+    forces of one, to rounding."""
+    import numba
+    import spongemem as sm
+    from spongemem.engine import Plate
+    from spongemem.engine.kernels import compute_forces
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs two threads")
+    monkeypatch.setattr(Simulation, "NODES_PER_CHUNK", 100)
+    net = sm.honeycomb(10, 5, l=5e-4, r=8e-5, perturbation=0.05, seed=1)
+    top = float(net.nodes[:, 1].max())
+    ind = Indenter(0.5 * net.width, top + 4e-4 - 1e-4, shape=shape, diameter=8e-4,
+                   width=8e-4)
+    sims = [Simulation(net, contact=Contact(mu=0.5), floor=Floor(mu=0.5), threads=t,
+                       plates=(Plate(0.0, "left", mu=0.5), Plate(net.width, "right", mu=0.5)),
+                       indenters=[ind]) for t in (2, 1)]
+    for sim in sims:
+        sim.plates[1].velocity[:] = (-2.0, 0.0)
+        sim.run(5000)
+    sim = sims[0]
+    N = sim.model.n_nodes
+    fr = sim.touched_ranges()
+    assert sim.chunks == 2 and (fr[:, 1] - fr[:, 0]).max() < 0.8 * N
+    assert sim.contact_summary()["contacts"] > 5 and abs(sim.indenters[0].force[1]) > 0
+    pl, mu_pl, ind_, mu_in = sim._pack()
+    saved = [a.copy() for a in (sim.xp, sim.neighbors.xi, sim.neighbors.st, sim.hist_pl,
+                                sim.hst_pl, sim.hist_in, sim.hst_in, sim.hist_inn, sim.hst_inn)]
+    out = []
+    for full in (False, True):
+        for a, b in zip((sim.xp, sim.neighbors.xi, sim.neighbors.st, sim.hist_pl, sim.hst_pl,
+                         sim.hist_in, sim.hst_in, sim.hist_inn, sim.hst_inn), saved):
+            a[:] = b
+        args = list(sim._args(pl, mu_pl, ind_, mu_in))
+        if full:
+            args[1] = fr.copy()
+            args[1][:, 0], args[1][:, 1] = 0, N
+        sim.fbuf[:] = np.nan             # stale values outside a range would show
+        f = np.zeros_like(sim.f)
+        compute_forces(sim.x, sim.xp, sim.v, sim.dt, f, *args)
+        out.append(f)
+    np.testing.assert_array_equal(out[0], out[1])
+    assert np.isfinite(out[0]).all()
+    # the same motion on one chunk: the same forces to rounding (the runs diverge slowly)
+    f1 = sims[1].f
+    scale = np.abs(f1).max()
+    assert np.abs(sims[0].f - f1).max() < 1e-3 * scale

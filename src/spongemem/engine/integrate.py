@@ -12,6 +12,7 @@ import numpy as np
 from numba import prange
 
 from spongemem.engine.jit import kernel
+from spongemem.engine.neighbors import NB_D2, NB_XB, NB_YB
 from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, add_buffers,
                                       compute_forces, element_forces, nodal_force)
 
@@ -66,32 +67,37 @@ def _sync(x, xp, x_build):
 
 
 @kernel(inline="always")
-def _kick(n, dt, v, f, free, m):
-    """Node n's second half kick."""
+def _kick(n, h, v, f, free):
+    """Node n's second half kick, h = dt / (2 m_n) (s/kg)."""
     for d in range(2):
         if free[n, d]:
-            v[n, d] += 0.5 * dt * f[n, d] / m[n]
+            v[n, d] += h * f[n, d]
 
 
 @kernel(inline="always")
-def _vdrift(n, dt, x, xp, v, f, free, vpres, m, x_build):
-    """Node n's first half kick (fixed DOFs take ``vpres``) and drift; returns its squared
-    displacement since the list build (m^2)."""
+def _vdrift(n, h, dt, x, xp, v, f, free, vpres, nb_row):
+    """Node n's first half kick, h = dt / (2 m_n) (s/kg; fixed DOFs take ``vpres``), and
+    drift; keeps its largest squared displacement since the list build (m^2) in ``nb_row``
+    (see :func:`~spongemem.engine.kernels.build_displacement`) and returns it."""
     for d in range(2):
         if free[n, d]:
-            v[n, d] += 0.5 * dt * f[n, d] / m[n]
+            v[n, d] += h * f[n, d]
         else:
             v[n, d] = vpres[n, d]
         xp[n, d] = x[n, d]
         x[n, d] += dt * v[n, d]
-    return (x[n, 0] - x_build[n, 0]) ** 2 + (x[n, 1] - x_build[n, 1]) ** 2
+    dn = (x[n, 0] - nb_row[n, NB_XB]) ** 2 + (x[n, 1] - nb_row[n, NB_YB]) ** 2
+    if dn > nb_row[n, NB_D2]:
+        nb_row[n, NB_D2] = dn
+    return nb_row[n, NB_D2]
 
 
 @kernel()
-def _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy, fext, eta,
-            x_build, st):
+def _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, frange, free, vpres, m, m_grav, gx, gy, fext,
+            eta, nb_row, st):
     """Nodes lo..hi of the Verlet node pass (see :func:`_verlet_nodes`) into statistics row
-    ``st``; returns their largest squared displacement since the list build (m^2).
+    ``st``; returns their largest squared displacement since the list build (m^2), over
+    every drift since (kept in ``nb_row``).
 
     One loop per mode, with no test of the mode inside (with it, this function compiled on its
     own ran 20x slower; not traced further), over unsigned indices: numba tests every access
@@ -103,45 +109,50 @@ def _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, 
     eg = 0.0
     dv = 0.0
     if mode != 0:
-        add_buffers(lo, hi, C, f, fbuf)
+        add_buffers(lo, hi, C, f, fbuf, frange)
+    # (one division per node: the arrays may alias, so numba reloads m[n] after every store
+    # and divided by it four times, which set the pass's pace)
     if mode == 0:
         for n in range(lo, hi):
-            d2 = max(d2, _vdrift(n, dt, x, xp, v, f, free, vpres, m, x_build))
+            d2 = max(d2, _vdrift(n, 0.5 * dt / m[n], dt, x, xp, v, f, free, vpres, nb_row))
     elif mode == 1:
         for n in range(lo, hi):
+            h = 0.5 * dt / m[n]
             a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
-            _kick(n, dt, v, f, free, m)
+            _kick(n, h, v, f, free)
             eg += a
             dv += b
             xp[n, 0] = x[n, 0]
             xp[n, 1] = x[n, 1]
     else:
         for n in range(lo, hi):
+            h = 0.5 * dt / m[n]
             a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
-            _kick(n, dt, v, f, free, m)
+            _kick(n, h, v, f, free)
             eg += a
             dv += b
-            d2 = max(d2, _vdrift(n, dt, x, xp, v, f, free, vpres, m, x_build))
+            d2 = max(d2, _vdrift(n, h, dt, x, xp, v, f, free, vpres, nb_row))
     st[E_GRAV] += eg
     st[D_VISC] += dv
     return d2
 
 
 @kernel(parallel=True)
-def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
-                  x_build, d2c):
+def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, frange, stats, free, vpres, m, m_grav, gvec, fext,
+                  eta, nb_row, d2c):
     """Node pass of velocity Verlet. mode 0: first half kick and drift; 1: complete the forces
     and second half kick; 2: both, fused (second half kick of this step, first half kick and
-    drift of the next). Returns the largest squared displacement since the list build (m^2)."""
+    drift of the next). Returns the largest squared displacement of any node since the list
+    build (m^2), over every drift since; 0 in mode 1."""
     C = stats.shape[0]
     N = x.shape[0]
     gx, gy = gvec[0], gvec[1]
     if C == 1:      # (a parallel region of one chunk: 70-90 us more per 16 k node step)
-        return _vchunk(0, N, mode, 1, dt, x, xp, v, f, fbuf, free, vpres, m, m_grav, gx, gy,
-                       fext, eta, x_build, stats[0])
+        return _vchunk(0, N, mode, 1, dt, x, xp, v, f, fbuf, frange, free, vpres, m, m_grav, gx,
+                       gy, fext, eta, nb_row, stats[0])
     for c in prange(C):
-        d2c[c] = _vchunk((N * c) // C, (N * (c + 1)) // C, mode, C, dt, x, xp, v, f, fbuf,
-                         free, vpres, m, m_grav, gx, gy, fext, eta, x_build, stats[c])
+        d2c[c] = _vchunk(frange[c, 2], frange[c, 3], mode, C, dt, x, xp, v, f, fbuf, frange,
+                         free, vpres, m, m_grav, gx, gy, fext, eta, nb_row, stats[c])
     return d2c.max()
 
 
@@ -160,8 +171,8 @@ def _move_bodies(pl, ind, dt):
 
 
 @kernel()
-def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
-                 fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+def verlet_block(nmax, dt, x, xp, v, f, free, vpres, half_skin, acc,
+                 fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                  seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                  pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
@@ -174,11 +185,12 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
         return 0, DONE
     d2c = np.zeros(stats.shape[0])
     hs2 = half_skin * half_skin
-    d2 = _verlet_nodes(np.int64(0), dt, x, xp, v, f, fbuf, stats, free, vpres, m, m_grav, gvec, fext, eta,
-                       x_build, d2c)
+    d2 = _verlet_nodes(np.int64(0), dt, x, xp, v, f, fbuf, frange, stats, free, vpres, m, m_grav,
+                       gvec, fext, eta, nb_row, d2c)
     for step in range(nmax):
         _move_bodies(pl, ind, dt)
-        element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k,
+        element_forces(x, xp, v, dt, math.sqrt(d2), f, fbuf, frange, stats, m, node_r, node_E,
+                       seg, seg_l0, seg_k,
                        seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0,
                        h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
                        hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
@@ -188,8 +200,8 @@ def verlet_block(nmax, dt, x, xp, v, f, free, vpres, x_build, half_skin, acc,
         elif d2 > hs2:
             code = REBUILD
         last = code != DONE or step == nmax - 1
-        d2 = _verlet_nodes(np.int64(1 if last else 2), dt, x, xp, v, f, fbuf, stats, free, vpres, m,
-                           m_grav, gvec, fext, eta, x_build, d2c)
+        d2 = _verlet_nodes(np.int64(1 if last else 2), dt, x, xp, v, f, fbuf, frange, stats, free,
+                           vpres, m, m_grav, gvec, fext, eta, nb_row, d2c)
         _book(stats, pl, ind, acc)
         if last:
             return step + 1, code
@@ -252,7 +264,7 @@ def power(f, v, free):
 
 @kernel()
 def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
-               fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+               fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner,
                hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
@@ -283,7 +295,7 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
                     if free[n, d]:
                         v[n, d] = (1.0 - alpha) * v[n, d] + sc * f[n, d] / m[n]
                         x[n, d] += dt * v[n, d]
-        compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+        compute_forces(x, xp, v, dt, f, fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                        seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                  owner,
                        hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st,

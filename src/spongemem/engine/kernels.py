@@ -144,7 +144,7 @@ def _bend(x, v, hinge, th0, kb, cb, fb, lo, hi, st, dt):
 
 
 @kernel()
-def _chunk(c, C, dmax, x, xp, v, dt, fb, st, m, node_r, node_E,
+def _chunk(c, C, dmax, x, xp, v, dt, fb, zlo, zhi, nlo, nhi, st, m, node_r, node_E,
            seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
            hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
            pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
@@ -152,13 +152,12 @@ def _chunk(c, C, dmax, x, xp, v, dt, fb, st, m, node_r, node_E,
     S = seg.shape[0]
     H = hinge.shape[0]
     P = pl.shape[0]
-    fb[:, :] = 0.0
+    fb[zlo:zhi, :] = 0.0        # the nodes this chunk writes (see Simulation.touched_ranges)
     st[:] = 0.0
     st[GUARD_I] = -1.0
     st[GUARD_J] = -1.0
     st[MIN_DRATIO] = 1e300
     slo, shi = (S * c) // C, (S * (c + 1)) // C
-    nlo, nhi = (N * c) // C, (N * (c + 1)) // C
     _stretch(x, v, seg, seg_l0, seg_k, seg_c, fb, slo, shi, st, dt)
     _bend(x, v, hinge, h_th0, h_k, h_c, fb, (H * c) // C, (H * (c + 1)) // C, st, dt)
     node_rod_contacts(x, xp, v, seg, seg_r, seg_rod, seg_next, deg, owner, nb_ptr, nb_j, nb_p,
@@ -184,36 +183,56 @@ def build_displacement(x, nb_row):
 
 
 @kernel(parallel=True)
-def element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E,
+def element_forces(x, xp, v, dt, dmax, f, fbuf, frange, stats, m, node_r, node_E,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
-    """Element and contact forces (N): chunk 0 into ``f``, chunk c > 0 into ``fbuf[c]``; the
-    caller adds the buffers and the nodal forces (:func:`add_buffers`, :func:`nodal_force`). One chunk runs serially."""
+    """Element and contact forces (N). One chunk runs serially, into ``f``. Of C > 1 chunks,
+    chunk c takes a contiguous range of segments and of hinges, the contacts and body
+    contacts of nodes frange[c, 2]..frange[c, 3] (ranges balanced by their cost, see
+    :meth:`~spongemem.engine.simulation.Simulation.touched_ranges`), and writes only nodes
+    frange[c, 0]..frange[c, 1] of its own buffer ``fbuf[c]``: nodes, rods and hinges are
+    numbered along the rods, so a thread's writes stay in its own cache and the chunks'
+    ranges overlap only where they meet. The caller sums the buffers and adds the nodal
+    forces (:func:`add_buffers`, :func:`nodal_force`). ``dmax`` (m) is the largest distance
+    any node has been from its place at the list build, over every evaluation since, when the
+    caller has kept ``nb_row`` up to date (the Verlet node pass does); pass -1 to have it
+    computed here."""
     C = stats.shape[0]
-    dmax = build_displacement(x, nb_row)
+    if dmax < 0.0:
+        dmax = build_displacement(x, nb_row)
     if C == 1:
         # int64 chunk indices in both branches: literals and prange's unsigned index would
         # each compile _chunk (the whole contact code) once more
-        _chunk(np.int64(0), np.int64(1), dmax, x, xp, v, dt, f, stats[0], m, node_r, node_E, seg,
+        N = np.int64(x.shape[0])
+        _chunk(np.int64(0), np.int64(1), dmax, x, xp, v, dt, f, np.int64(0), N, np.int64(0), N,
+               stats[0], m, node_r, node_E, seg,
                seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
-               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
-               hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu,
+               hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
         return
     for c in prange(C):
-        fb = f if c == 0 else fbuf[c]
-        _chunk(np.int64(c), np.int64(C), dmax, x, xp, v, dt, fb, stats[c], m, node_r, node_E, seg,
+        _chunk(np.int64(c), np.int64(C), dmax, x, xp, v, dt, fbuf[c], frange[c, 0],
+               frange[c, 1], frange[c, 2], frange[c, 3], stats[c], m, node_r, node_E, seg,
                seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge,
-               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl,
-               hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
+               h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu,
+               hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn)
 
 
 @kernel(inline="always")
-def add_buffers(lo, hi, C, f, fbuf):
-    """Add the buffers of chunks 1..C-1 into ``f`` (N) at nodes lo..hi (unsigned indices: see
-    :func:`_node_totals`)."""
-    for c in range(1, C):
-        for n in range(lo, hi):
+def add_buffers(lo, hi, C, f, fbuf, frange):
+    """Forces (N) of the element pass of C > 1 chunks at nodes lo..hi into ``f``: the sum, in
+    chunk order, of the buffers whose range holds the node (unsigned lo, hi: see
+    :func:`_node_totals`). One chunk wrote ``f`` itself."""
+    if C == 1:
+        return
+    for n in range(lo, hi):
+        f[n, 0] = 0.0
+        f[n, 1] = 0.0
+    for c in range(C):
+        a = max(lo, np.uint64(frange[c, 0]))
+        b = min(hi, np.uint64(frange[c, 1]))
+        for n in range(a, b):
             f[n, 0] += fbuf[c, n, 0]
             f[n, 1] += fbuf[c, n, 1]
 
@@ -229,12 +248,12 @@ def nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta):
 
 
 @kernel()
-def _node_totals(lo, hi, C, dt, x, v, f, fbuf, m, m_grav, gx, gy, fext, eta, st):
+def _node_totals(lo, hi, C, dt, x, v, f, fbuf, frange, m, m_grav, gx, gy, fext, eta, st):
     """Total forces (N) of nodes lo..hi into ``f``, their gravity energy and damping
     dissipation into ``st``. Over unsigned indices: numba tests every access by a signed
     index it cannot prove non-negative for wraparound (2x slower here)."""
     lo, hi = np.uint64(lo), np.uint64(hi)
-    add_buffers(lo, hi, C, f, fbuf)
+    add_buffers(lo, hi, C, f, fbuf, frange)
     eg = 0.0
     dv = 0.0
     for n in range(lo, hi):
@@ -246,16 +265,15 @@ def _node_totals(lo, hi, C, dt, x, v, f, fbuf, m, m_grav, gx, gy, fext, eta, st)
 
 
 @kernel(parallel=True)
-def _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta):
+def _node_pass(x, v, dt, f, fbuf, frange, stats, m, m_grav, gvec, fext, eta):
     C = stats.shape[0]
-    N = x.shape[0]
     for c in prange(C):
-        _node_totals((N * c) // C, (N * (c + 1)) // C, C, dt, x, v, f, fbuf, m, m_grav,
+        _node_totals(frange[c, 2], frange[c, 3], C, dt, x, v, f, fbuf, frange, m, m_grav,
                      gvec[0], gvec[1], fext, eta, stats[c])
 
 
 @kernel()
-def compute_forces(x, xp, v, dt, f, fbuf, stats,
+def compute_forces(x, xp, v, dt, f, fbuf, frange, stats,
                    m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c,
@@ -270,11 +288,12 @@ def compute_forces(x, xp, v, dt, f, fbuf, stats,
     ``stats`` rows hold energies (J), dissipation increments over ``dt`` (J), contact counts,
     the guard's first offending pair and body reaction forces (N); see the ``E_*`` indices.
     """
-    element_forces(x, xp, v, dt, f, fbuf, stats, m, node_r, node_E, seg, seg_l0, seg_k, seg_c,
+    element_forces(x, xp, v, dt, -1.0, f, fbuf, frange, stats, m, node_r, node_E, seg, seg_l0,
+                   seg_k, seg_c,
                    seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner, hinge, h_th0, h_k, h_c,
                    nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind,
                    ind_mu, hist_in, hst_in, hist_inn, hst_inn)
-    _node_pass(x, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, eta)
+    _node_pass(x, v, dt, f, fbuf, frange, stats, m, m_grav, gvec, fext, eta)
 
 
 def reduce_stats(stats: np.ndarray) -> np.ndarray:

@@ -118,6 +118,12 @@ def build_model(net: Network) -> Model:
         np.maximum.at(node_r, seg[:, col], r)
         np.maximum.at(node_E, seg[:, col], E)
     H = len(hinges)
+    # hinges in the order of their middle node: the force passes give each thread a contiguous
+    # range of hinges, and the junction hinges (listed after the rods' own) then lie with the
+    # nodes and rods of the same thread
+    order = np.argsort(np.array([h[1] for h in hinges], np.int64), kind="stable")
+    hinges = [hinges[i] for i in order]
+    th0, kb, cb, hj = (np.asarray(a)[order] if H else np.asarray(a) for a in (th0, kb, cb, hj))
     owner = np.full(N, -1, np.int64)
     owner[seg[::-1, 1]] = np.arange(S)[::-1]
     owner[seg[::-1, 0]] = np.arange(S)[::-1]

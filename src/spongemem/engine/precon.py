@@ -321,7 +321,7 @@ def lu_solve(f, out, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux):
 @kernel()
 def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a, x_mass,
                    margin, vzero, idx, z, perm_r, perm_c, Lp, Li, Lx, Up, Ui, Ux,
-                   fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+                   fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                    hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
@@ -374,7 +374,7 @@ def fire_pre_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, a
                     if free[n, d]:
                         v[n, d] *= cut
                         x[n, d] += dt * v[n, d]
-        compute_forces(x, xp, vzero, 0.0, f, fbuf, stats, m, m_grav, gvec, fext, node_r,
+        compute_forces(x, xp, vzero, 0.0, f, fbuf, frange, stats, m, m_grav, gvec, fext, node_r,
                        node_E, 0.0, seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next,
                        seg_rod, deg, owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p,
                        nb_row, x0, hist_xi, hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in,

@@ -153,7 +153,7 @@ def _sync2(x, xp, x_build, x_mass):
 
 @kernel()
 def fire_dr_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, mdr, x_mass,
-                  margin, vzero, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+                  margin, vzero, fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                   seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg, owner,
                   hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                   pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
@@ -191,7 +191,7 @@ def fire_dr_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc, md
                     if free[n, d]:
                         v[n, d] = (1.0 - alpha) * v[n, d] + sc * f[n, d] / mdr[n, d]
                         x[n, d] += dt * v[n, d]
-        compute_forces(x, xp, vzero, 0.0, f, fbuf, stats, m, m_grav, gvec, fext, node_r,
+        compute_forces(x, xp, vzero, 0.0, f, fbuf, frange, stats, m, m_grav, gvec, fext, node_r,
                        node_E, 0.0, seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next,
                        seg_rod, deg, owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi,
                        hist_st, cp, pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in,

@@ -16,9 +16,12 @@ from spongemem.engine.kernels import (BODY0, D_FRIC, E_BEND, E_CN, E_CT, E_GRAV,
                                       GUARD_I, GUARD_J, MAX_OVL, MIN_DRATIO, N_CONT, N_SLIDE,
                                       N_STICK, compute_forces, reduce_stats)
 from spongemem.engine.model import build_model, stable_dt
-from spongemem.engine.neighbors import NeighborList
+from spongemem.engine.neighbors import NB_GAP, NeighborList
 from spongemem.engine.viscous import euler_kv_block
 from spongemem.network import Network
+
+# a row that cleared contact by less than this many skins at the build counts as touching
+BUSY_GAP = 0.1
 
 
 @dataclass
@@ -72,9 +75,12 @@ class Simulation:
     True
     """
 
-    # smallest share of a thread, nodes: the demo's contact-dense 537-node network steps 1.4x
-    # faster in two chunks (51 against 71 us), an unloaded 1.6 k / 4 k honeycomb 1.2x / 1.4x
-    NODES_PER_CHUNK = 200
+    # smallest share of a thread, nodes: at gamma = 0.6 two chunks step a 4 k-node honeycomb
+    # 1.76x faster than one (91 against 160 us), a 1.6 k-node one 1.13x, and the demo's
+    # 537-node network 0.8x (22 against 17.5 us)
+    NODES_PER_CHUNK = 600
+    # extra cost of a node whose Verlet row touches, in nodes' (see touched_ranges)
+    ROW_WEIGHT = 12.0
 
     def __init__(self, network: Network, *, contact: Contact | None = None,
                  floor: Floor | None | bool = True, plates=True, indenters=(),
@@ -153,6 +159,10 @@ class Simulation:
         # would cost more in thread start-up than it saves
         self.chunks = max(1, min(self.threads, N // self.NODES_PER_CHUNK))
         self.fbuf = np.zeros((self.chunks, N, 2))
+        self._frange_static = _element_ranges(md, self.chunks)
+        self._node_reach = _rod_reach(md)
+        self.frange = np.zeros((self.chunks, 4), np.int64)
+        self._frange_builds = -1
         self.stats_raw = np.zeros((self.chunks, BODY0 + 2 * (P + K)))
         self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
@@ -199,13 +209,51 @@ class Simulation:
             q = BODY0 + 2 * (P + k)
             body.force = st[q:q + 2].copy()
 
+    def touched_ranges(self) -> np.ndarray:
+        """(C, 4) node ranges per chunk of the element pass, updated after each list build:
+        the nodes it writes (columns 0, 1: its elements', its contact nodes' and their rod
+        neighbours', and those of the segments in their Verlet rows) and the nodes whose
+        contacts it takes (2, 3). These split the nodes so that each chunk's cost is about
+        equal: a node weighs 1, and ROW_WEIGHT more if its row touches or nearly does (holds
+        tangential history, or cleared contact by less than BUSY_GAP skins at the build):
+        such a row costs about that much more than one the kernels skip (measured on the
+        16 k-node benchmark). Segments and hinges split by count."""
+        nl = self.neighbors
+        if self._frange_builds != nl.builds:
+            C, N = self.chunks, self.model.n_nodes
+            fr = self.frange
+            fr[:, :2] = self._frange_static
+            if C > 1:
+                busy = nl.row[:, NB_GAP] < BUSY_GAP * self.skin
+                w = np.cumsum(1.0 + self.ROW_WEIGHT * busy)
+                cut = np.searchsorted(w, w[-1] * np.arange(1, C) / C)
+                fr[:, 2] = np.concatenate([[0], cut])
+                fr[:, 3] = np.concatenate([cut, [N]])
+            else:
+                fr[0, 2:] = 0, N
+            for c in range(C):
+                lo, hi = fr[c, 2], fr[c, 3]
+                fr[c, 0] = min(fr[c, 0], lo)
+                fr[c, 1] = max(fr[c, 1], hi)
+                nbl = self._node_reach[0][lo:hi]
+                if len(nbl):
+                    fr[c, 0] = min(fr[c, 0], nbl.min())
+                    fr[c, 1] = max(fr[c, 1], self._node_reach[1][lo:hi].max() + 1)
+                e0, e1 = nl.ptr[lo], nl.ptr[hi]
+                if e1 > e0:
+                    sn = self.model.seg[nl.j[e0:e1]]
+                    fr[c, 0] = min(fr[c, 0], sn.min())
+                    fr[c, 1] = max(fr[c, 1], sn.max() + 1)
+            self._frange_builds = nl.builds
+        return self.frange
+
     def _args(self, pl, mu_pl, ind, mu_in):
         md, nl = self.model, self.neighbors
         # a relaxation seeks the static equilibrium, which Kelvin-Voigt viscosity does not
         # change: it runs without it (with tau >> dt it would make FIRE crawl)
         seg_c, h_c = (np.zeros_like(md.seg_c), np.zeros_like(md.h_c)) \
             if self._static or self.viscosity == "implicit" else (md.seg_c, md.h_c)
-        return (self.fbuf, self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
+        return (self.fbuf, self.touched_ranges(), self.stats_raw, self.m, md.mass, self.gvec, self.fext, md.node_r, md.node_E,
                 self.damping, md.seg, md.seg_l0, md.seg_k, seg_c, md.seg_r, md.seg_E, md.seg_m,
                 md.seg_next, md.seg_rod, md.deg, md.owner,
                 md.hinge, md.h_th0, md.h_k, h_c, nl.ptr, nl.j, nl.p, nl.row,
@@ -264,8 +312,8 @@ class Simulation:
                                   x, xp, v, f,
                                    free, self.vpres, self.neighbors.x_build, 0.5 * self.skin,
                                    self.acc, *args)
-        return ig.verlet_block(n, self.dt, x, xp, v, f, free, self.vpres,
-                               self.neighbors.x_build, 0.5 * self.skin, self.acc, *args)
+        return ig.verlet_block(n, self.dt, x, xp, v, f, free, self.vpres, 0.5 * self.skin,
+                               self.acc, *args)
 
     def relax(self, rtol: float = 1e-4, *, ftol: float | None = None,
               max_iter: int = 200_000, method: str = "precon") -> RelaxResult:
@@ -504,3 +552,27 @@ class Simulation:
         rho = float(np.mean(net.rod_rho)) * self.mass_scale
         l = float(np.mean(net.rod_lengths()))
         return abs(strain_rate) * l * l * math.sqrt(rho * A / (float(np.mean(net.rod_E)) * I))
+
+
+def _element_ranges(md, C: int) -> np.ndarray:
+    """(C, 2) node ranges lo..hi that chunk c's segments and hinges (contiguous ranges of
+    each) write."""
+    S, H = md.seg.shape[0], md.hinge.shape[0]
+    out = np.zeros((C, 2), np.int64)
+    for c in range(C):
+        parts = [md.seg[(S * c) // C:(S * (c + 1)) // C].ravel(),
+                 md.hinge[(H * c) // C:(H * (c + 1)) // C].ravel()]
+        allp = np.concatenate([p for p in parts if p.size] or [np.zeros(1, np.int64)])
+        out[c] = allp.min(), allp.max() + 1
+    return out
+
+
+def _rod_reach(md):
+    """For each node, the smallest and largest node of the segments that hold it (its rod
+    neighbours, which bound its normal cone in contact)."""
+    N = md.n_nodes
+    lo, hi = np.arange(N), np.arange(N)
+    for a, b in ((0, 1), (1, 0)):
+        np.minimum.at(lo, md.seg[:, a], md.seg[:, b])
+        np.maximum.at(hi, md.seg[:, a], md.seg[:, b])
+    return lo, hi

@@ -176,7 +176,7 @@ def _kick(dt, v, f, free, vpres, m):
 
 @kernel()
 def euler_kv_block(nmax, dt, kv_seg_c, kv_h_c, kv_stats, x, xp, v, f, free, vpres, x_build, half_skin,
-                   acc, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+                   acc, fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                    seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                    owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                    pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn, hst_inn):
@@ -197,7 +197,7 @@ def euler_kv_block(nmax, dt, kv_seg_c, kv_h_c, kv_stats, x, xp, v, f, free, vpre
             kv_stats[1] += 1
         _move_bodies(pl, ind, dt)
         d2 = _drift(dt, x, xp, v, x_build)
-        compute_forces(x, xp, v, dt, f, fbuf, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
+        compute_forces(x, xp, v, dt, f, fbuf, frange, stats, m, m_grav, gvec, fext, node_r, node_E, eta,
                        seg, seg_l0, seg_k, seg_c, seg_r, seg_E, seg_m, seg_next, seg_rod, deg,
                        owner, hinge, h_th0, h_k, h_c, nb_ptr, nb_j, nb_p, nb_row, x0, hist_xi, hist_st, cp,
                        pl, pl_mu, hist_pl, hst_pl, ind, ind_mu, hist_in, hst_in, hist_inn,

@@ -54,7 +54,7 @@ def _finish(points, edges, *, l, r, segments, material, L0, H0, perturbation, se
     pts = _perturb(pts, perturbation * l, lo, hi, rng)
     rad = r if radii is None else radii(len(e), rng)
     return network_from_graph(pts, e, rod_length=l, segments=segments, radius=rad,
-                              material=material, width=L0, height=H0, meta=meta)
+                              material=material, width=L0, height=H0, meta=meta, number="rods")
 
 
 def honeycomb(nx: int = 20, ny: int = 10, *, l: float = 5e-4, r: float = 5e-5, segments: int = 4,

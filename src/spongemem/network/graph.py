@@ -110,7 +110,7 @@ def merge_short_edges(points, edges, min_length):
 
 
 def network_from_graph(points, edges, *, rod_length, segments, radius, material,
-                       width, height, thickness=None, meta=None):
+                       width, height, thickness=None, meta=None, number="points"):
     """Subdivide every graph edge into a rod and weld rods at shared vertices.
 
     Parameters
@@ -129,9 +129,16 @@ def network_from_graph(points, edges, *, rod_length, segments, radius, material,
         Sample size L0, H0 in m.
     thickness : float, optional
         Layer thickness b in m; default twice the mean radius.
+    number : {"points", "rods"}
+        Node numbering: ``"points"``, the graph's points first (node i is point i), then the
+        rods' inner nodes; ``"rods"``, along the rods in edge order (each node where it is
+        first met), so that nodes that lie together along the rods have nearby numbers: the
+        engine splits its force passes into contiguous ranges of nodes and of rods, and threads
+        then share little data (the builders use it).
     """
     require(isinstance(segments, (int, np.integer)) and segments >= 1, "segments",
             f"must be an integer >= 1, got {segments}")
+    require(number in ("points", "rods"), "number", f"must be 'points' or 'rods', got {number!r}")
     radius = np.broadcast_to(np.asarray(radius, float), (len(edges),)).copy()
     V = len(points)
     nodes = [p for p in points]
@@ -147,7 +154,33 @@ def network_from_graph(points, edges, *, rod_length, segments, radius, material,
         chain.append(int(b))
         rod_nodes.extend(chain)
         rod_ptr.append(len(rod_nodes))
-    # junctions: every graph vertex where two or more rod ends meet
+    nodes = np.array(nodes, float)
+    rod_nodes = np.array(rod_nodes, np.int64)
+    jn = _junctions(edges, V)
+    if number == "rods":
+        # new index of each old node by first appearance along the rods (points on no edge
+        # last, in their order)
+        seen = np.full(len(nodes), -1, np.int64)
+        first = np.unique(rod_nodes, return_index=True)[1]
+        order = rod_nodes[np.sort(first)]
+        rest = np.setdiff1d(np.arange(len(nodes)), order)
+        order = np.concatenate([order, rest])
+        seen[order] = np.arange(len(order))
+        nodes, rod_nodes = nodes[order], seen[rod_nodes]
+        jn = (seen[jn[0]],) + jn[1:]
+    R = len(edges)
+    b = 2.0 * float(np.mean(radius)) if thickness is None else float(thickness)
+    require(b > 0, "thickness", f"must be > 0 m, got {b}")
+    jnode, jptr, jrods, jends = jn
+    return Network(nodes, np.array(rod_ptr, np.int64), rod_nodes,
+                   radius, np.full(R, material.E), np.full(R, material.nu),
+                   np.full(R, material.rho), np.full(R, material.tau), jptr, jrods, jends, jnode,
+                   float(width), float(height), b, dict(meta or {}))
+
+
+def _junctions(edges, V):
+    """Junctions of the graph: every vertex where two or more rod ends meet, as arrays (its
+    point, the start of its rod ends, their rods, which end of each)."""
     ends = [[] for _ in range(V)]
     for k, (a, b) in enumerate(edges):
         ends[a].append((k, 0))
@@ -160,14 +193,8 @@ def network_from_graph(points, edges, *, rod_length, segments, radius, material,
                 jrods.append(k)
                 jends.append(e)
             jptr.append(len(jrods))
-    R = len(edges)
-    b = 2.0 * float(np.mean(radius)) if thickness is None else float(thickness)
-    require(b > 0, "thickness", f"must be > 0 m, got {b}")
-    return Network(np.array(nodes, float), np.array(rod_ptr, np.int64), np.array(rod_nodes, np.int64),
-                   radius, np.full(R, material.E), np.full(R, material.nu),
-                   np.full(R, material.rho), np.full(R, material.tau), np.array(jptr, np.int64),
-                   np.array(jrods, np.int64), np.array(jends, np.int64), np.array(jn, np.int64),
-                   float(width), float(height), b, dict(meta or {}))
+    return (np.array(jn, np.int64), np.array(jptr, np.int64), np.array(jrods, np.int64),
+            np.array(jends, np.int64))
 
 
 def check_geometry(rod_length, radius, segments):

@@ -1,7 +1,8 @@
-"""Parameter studies behind the demo report (issue 3): frictional grip, dent localisation, how
-the bodies move, return-point memory and dissipation against depth.
+"""Parameter studies behind the demo report (issue 3): the demo over network seeds, frictional
+grip, dent localisation, how the bodies move, return-point memory and dissipation against
+depth.
 
-Each is a script, ``python -m spongemem.studies.NAME`` (grip, localisation, motion,
+Each is a script, ``python -m spongemem.studies.NAME`` (seeds, grip, localisation, motion,
 return_point, dissipation), that prints the machine and sizes and writes a Markdown table; the tables shipped in
 ``results/`` were made by exactly those commands and go into the demo's report.
 """
@@ -15,7 +16,7 @@ import numpy as np
 def shipped_tables() -> str:
     """The shipped study tables (Markdown), headings demoted to fit into a report."""
     parts = []
-    for name in ("grip.md", "localisation.md", "motion.md", "return_point.md",
+    for name in ("seeds.md", "grip.md", "localisation.md", "motion.md", "return_point.md",
                  "dissipation.md"):
         p = resources.files(__package__) / "results" / name
         if p.is_file():
