@@ -104,25 +104,25 @@ change showed:
 
 - **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
   2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
-  than the initial slope (claim 8 fails there; 6.9x quasi-statically). So the summary's
+  than the initial slope (claim 8 fails there; 7.9x quasi-statically). So the summary's
   compression observables and claim 8 come from a quasi-static compression when the run has
   one as deep as its deepest rate one (here the erase check's).
 - **Re-compression after a release.** After a release the network is back within 5e-4 to
   3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
-  first compression's within 0.003 l (RMS) at I_n = 0.05, 0.003 l quasi-statically and
-  0.004 l with a rate compression and quasi-static indentation, and the fluctuations of the
-  fresh loading curve correlate with the first by 0.99, 1.00 and 1.00. Before the contact
+  first compression's within 0.004 l (RMS) at I_n = 0.05, 0.004 l quasi-statically and
+  0.001 l with a rate compression and quasi-static indentation, and the fluctuations of the
+  fresh loading curve correlate with the first by 1.00, 0.97 and 1.00. Before the contact
   distances followed the material points (session 8) the rate re-compression was chaotic
   (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically; there
-  its surface matches within 0.003-0.015 l over seeds 1-3, but the fluctuations correlate by
-  only 0.35 on seed 1 (1.00 and 0.99 on seeds 2 and 3; seed table below): the same packing,
-  within 0.003 l, need not repeat its loading curve's fluctuations (which contacts stick
-  and slip), and why on those seeds was not traced.
+  its surface matches within 0.004-0.074 l over seeds 1-3, but the fluctuations correlate by
+  0.06, 0.99 and 0.41 (seeds table below): the same packing, within 0.002 l, need not repeat
+  its loading curve's fluctuations (which contacts stick and slip), and why on those seeds
+  was not traced.
 - **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
   punch's return force went negative only on samples compressed at the rate: -0.72, 0 and
-  0 mN in the demo over seeds 1-3, -0.74 mN in the motion study at the rate and -1.64 mN
-  there with the same rate-compressed sample indented quasi-statically (-1.59 in session 9,
-  0 in session 8);
+  0 mN in the demo over seeds 1-3, -0.73 mN in the motion study at the rate and -1.61 mN
+  there with the same rate-compressed sample indented quasi-statically (-1.64 in session
+  10, -1.59 in session 9, 0 in session 8);
   the quasi-static sample gave 0. The grip, and most of the stiffness of the plastic loops,
   belong to the packing that a rate compression leaves. Presumably the drag of the moving
   sample compacts it from the plates inward; this was not tested. A quasi-static 2D sample
@@ -134,33 +134,33 @@ change showed:
   At gamma = 0.8 all four points stop on the pass-through guard (two centrelines within
   30 % of their contact distance; three of four in session 8, when a junction and a touch
   of two nodes counted several times and held the packing apart more stiffly).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.131, 0.128, 0.148 (P2 to 2, 2.5 and
-  3 l), and 0.014, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
-  0.322, 0.362, 0.322, and 0.007, 0.002. Single runs of this buckled packing scatter by
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.132, 0.129, 0.158 (P2 to 2, 2.5 and
+  3 l), and 0.015, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+  0.325, 0.367, 0.321, and 0.007, 0.002. Single runs of this buckled packing scatter by
   about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
   alone give 0.2-1.5 (with errors of 0.7-2.4) over their factor 1.5 in I_c (motion study).
   The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
-  motions: at the rate alpha = 2.44, 2.46, 2.33, at or just above the top of the paper's
-  1.6-2.4 (2.47, 2.47, 2.33 in session 9, 2.44, 2.47, 2.32 in session 8; 2.07, 1.96, 1.95
-  before the session-8 contact distances), quasi-statically 3.85, 3.20, 1.66 (3.86, 4.18,
-  1.68 in session 9). Quasi-static loops to 1 l are nearly closed on seeds 1 and 2 (29 and
-  88 nJ against 515 and 407 nJ at the rate, I_d/I_c <= 0.07): that packing answers a shallow
-  punch elastically and yields from about 2 l, so over 1-3 l its exponent measures the onset
-  of yield; on seed 3 it yields from the start (580 nJ, I_d/I_c = 0.41) and the exponent is
-  1.66. The paper's 1-18 mm are 2-36 rod lengths, far
+  motions: at the rate alpha = 2.46, 2.47, 2.33, at or just above the top of the paper's
+  1.6-2.4 (2.44, 2.46, 2.33 in session 10, 2.47, 2.47, 2.33 in session 9, 2.44, 2.47, 2.32
+  in session 8; 2.07, 1.96, 1.95 before the session-8 contact distances), quasi-statically
+  3.85, 3.21, 1.68 (3.85, 3.20, 1.66 in session 10). Quasi-static loops to 1 l are nearly
+  closed on seeds 1 and 2 (29 and 90 nJ against 501 and 406 nJ at the rate, I_d/I_c <=
+  0.09): that packing answers a shallow punch elastically and yields from about 2 l, so over
+  1-3 l its exponent measures the onset of yield; on seed 3 it yields from the start (585 nJ,
+  I_d/I_c = 0.40) and the exponent is 1.68. The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
   l was not tested (the demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  4-8 % quasi-statically and stays below it before on seeds 1 and 2 (on seed 3 it rises
-  above a dip of the envelope before), and on none at I_n = 0.05 (join errors 9, 15, 31 %;
-  on seed 1 the reload rises above the envelope before). Over the six realizations of this
-  study so far (the engine's rounding changed three times, the contact distances once, the
-  counting of junction and node-node touches once) that is sixteen of eighteen
-  quasi-statically and two of eighteen at the rate. The envelope is steep there
+  4-10 % quasi-statically and stays below it before on all three seeds (session 11), and on
+  none at I_n = 0.05 (join errors 10, 15, 30 %; on seed 1 the reload rises above the
+  envelope before). Over the seven realizations of this study so far (the engine's rounding
+  changed four times, the contact distances once, the counting of junction and node-node
+  touches once) that is nineteen of twenty-one quasi-statically and two of twenty-one at
+  the rate. The envelope is steep there
   (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
   l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
   packing shifted by that much (not
@@ -168,52 +168,44 @@ change showed:
   motion study, a quasi-static plastic P2 loses claims 3 and 4 and costs about 50 s more,
   beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
   surface after the deepest cycle can also end above the reference (seed 2: I_d/I_c = -0.17
-  after the P1 indentation to 3 l of the dissipation study; -0.16 after the P2 of session
-  8's return-point study, 0.47 in this one's), as if the punch unlocked a packing that then
-  expands upward; not examined further.
+  after the P1 indentation to 3 l of session 10's dissipation study; -0.16 after the P2 to
+  3 l of the return-point studies of sessions 8 and 11, 0.28 in session 10's), as if the
+  punch unlocked a packing that then expands upward; not examined further.
 
 ### Over network seeds
 
-The demo config with network seed 1 (the default), 2 and 3, one run each
-(`spongemem demo --seed N`):
+The demo config with network seed 1 (the default), 2 and 3, one run each, is the seeds
+study (`python -m spongemem.studies.seeds`, table below: every claim of every run with what
+was measured; the same runs as `spongemem demo --seed N`). In session 11 claims 1, 2 and 8
+held on all three seeds, claims 3, 4, 5 and 6 on one each, claims 7 and 9 on none:
 
-| claim | seed 1 | seed 2 | seed 3 |
-|---|---|---|---|
-| 1 elastic I_d/I_c | 0.000, 0.003 | -0.000, 0.003 | 0.001, 0.004 |
-| 2 plastic I_d/I_c | 0.32, 0.36, 0.32 | 0.34, 0.38, 0.40 | 0.15, 0.14, 0.15 |
-| 3 mu = 0 I_d/I_c | 0.007, 0.002 | 0.33, 0.22 | 0.17, 0.13 |
-| 4 min F_ind (mN) | -0.72 | 0 | 0 |
-| 5 surface RMS, dent left, correlation | 0.004 l, -1 %, 0.35 | 0.015 l, -5 %, 1.00 | 0.003 l, 0 %, 0.99 |
-| 6 alpha (P1 loops, 1-3 l) | 2.43 +- 0.05 | 2.50 +- 0.13 | 2.28 +- 0.12 |
-| 7 D elastic, plastic (mm) | 0.31, 0.17 (unconstrained) | 0.30, 0.22 | 0.29, 0.22 |
-| 8 plateau slope ratio | 6.9 | 14.4 | 13.9 |
-| 9 join error, below before | 9 %, no | 15 %, yes | 31 %, yes |
+- **Claim 5 (erase)** passes its node and surface tests on all three (node RMS 0.0004-0.002
+  l, re-compressed surface within 0.004-0.074 l of the reference, dent left 0-7 %), but the
+  fresh loading curve's fluctuations correlate with the first pristine one by 0.06, 0.99 and
+  0.41 (0.35, 1.00, 0.99 in session 10; 0.63, 0.83 on seeds 1 and 2 in session 9): the same
+  packing, within 0.002 l, need not repeat which contacts stick and slip, and with the same
+  physics and other last bits the correlation moves across the 0.9 of the criterion, so that
+  claim is a realization on the edge (why it repeats on some seeds was not traced).
+- **Claim 6**: alpha = 2.46, 2.51, 2.27 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.06-0.1
+  above the paper's 1.6-2.4 (the dissipation study below has four depths per seed).
+- **Claim 7** fails on all three for want of free surface (1.5-1.9 D beside the punch
+  against the 5 D asked for), although the plastic D is below the elastic one by more than
+  its error on seeds 2 and 3 (the localisation study below measures D on a wide sample).
+- **Claim 3** fails on seeds 2 and 3 because the frictionless packing keeps dents as large
+  as the frictional ones, and what holds them is the plates' and floor's friction: in
+  session 8 the same control (rod-rod mu = 0, compressed to 0.6) with every body's friction
+  switched off after the compression sprang back (I_d/I_c = -0.006, -0.004 on seed 2;
+  -0.005, -0.003 on seed 3), while with only the punch's friction off it kept 0.18, 0.28
+  (seed 2); on the small network of `tests/test_memory.py` that is tested and holds with the
+  current contact rule. The demo's control keeps the bodies' friction (with frictionless
+  plates the sample slides along them and re-buckles, a different experiment), so on this
+  narrow sample, plates 1.5 l from the punch's edges, a dent can be held by the friction at
+  the plates through an otherwise frictionless network. The paper's block model has only
+  rod-rod friction.
+- **Claim 9** fails on all three at the rate (join errors 9, 14 and 30 %; see above).
 
-Claims 1, 2 and 8 hold on all three seeds, claim 5 on two, claims 3, 4 and 6 on one each
-(alpha 2.43 and 2.50 on seeds 1 and 2 are 0.03-0.1 above the paper's range; the erase
-check's re-compressed surface matches the reference within 0.003-0.015 l on all three, but
-on seed 1 the fresh loading curve's fluctuations correlate with the first by only 0.35).
-Claim 5 held on two seeds in session 8 as well, on one in session 9 (0.63 and 0.83 on seeds
-1 and 2): with the same physics, other last bits (session 10's bending kernel) moved seed
-2's correlation from 0.83 to 1.00 and seed 1's from 0.63 to 0.35, so that claim is a
-realization on the edge of the criterion. Claim 7 fails on all three for want of free surface (1.5-1.9 D beside the punch
-against the 5 D asked for), although on seeds 2 and 3 the plastic D is below the elastic one
-by more than its error (the localisation study below measures D on a wide sample). Claim 3
-fails on seeds 2 and 3 because the frictionless packing keeps dents as large as the
-frictional ones, and what held them in session 8 was the plates' and floor's friction: the
-same control (rod-rod mu = 0, compressed to 0.6) with every body's friction switched off
-after the compression sprang back (I_d/I_c = -0.006, -0.004 on seed 2; -0.005, -0.003 on
-seed 3), while with only the punch's friction off it kept 0.18, 0.28 (seed 2); on the small
-network of `tests/test_memory.py` that is tested and holds with the current contact rule.
-The demo's control keeps the bodies' friction (with frictionless plates the sample slides
-along them and re-buckles, a different experiment), so on this narrow sample, plates 1.5 l
-from the punch's edges, a dent can be held by the friction at the plates through an
-otherwise frictionless network. The paper's block model has only rod-rod friction. Claim 9
-fails on all three at the rate (see above).
-
-**Rounding and the contact distances.** Since session 6 networks of 400 nodes or more step
-in two work chunks on two threads (`Simulation.NODES_PER_CHUNK` = 200), which makes the demo
-1.4x faster, and since session 7 the preconditioner is assembled in numba and capped
+**Rounding and the contact distances.** From session 6 to 10 networks of 400 nodes or more
+stepped in two work chunks on two threads (then 1.4x faster for the demo), and since session 7 the preconditioner is assembled in numba and capped
 relaxations that are still rearranging are extended; each changed the rounding or the path
 of the relaxations. Session 8 changed the physics near junctions: rod-rod contact distances
 now follow the material points (the smaller of the sum of the radii and
@@ -225,8 +217,12 @@ junction counts it once (before, once per rod meeting there: a rod tip on a T ju
 4x one contact), and a touch of two nodes, which both count, is weighted by how deep each
 lies in the other's normal cone so that it counts once (before, twice). Session 10 made the
 kernels faster; the bending loop's vectorised atan2 differs from math.atan2 in the last bits,
-which changes the rounding again (the demo's seed 1 I_d/I_c moved by at most 0.01). Every
-number and study table in this report was re-measured after that (session 10).
+which changes the rounding again (the demo's seed 1 I_d/I_c moved by at most 0.01). Session
+11 numbered the builders' nodes along the rods and the hinges by their middle node (the
+order in which forces are summed), and networks below 1200 nodes, the demo's among them, step
+in one chunk again (`Simulation.NODES_PER_CHUNK` = 600: with the kernels of session 11 one
+chunk steps the demo network in 17.5 us, two in 22 us): the same physics, other rounding.
+Every number and study table in this report was re-measured after that (session 11).
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
 mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k

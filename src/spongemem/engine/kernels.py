@@ -1,12 +1,16 @@
 """Force kernels: stretching, bending (inside rods and across welded junctions), Kelvin-Voigt
 viscosity, rod-rod capsule contact and contact with rigid bodies, in one parallel pass.
 
-Work is split into ``C`` contiguous chunks (one per thread). Chunk 0 adds into the force array
-itself, chunk c > 0 into its own buffer ``fbuf[c]``, so that no two threads write the same
-node; a node pass then adds the buffers, gravity, applied forces and numerical damping. The
-integrators fuse that node pass with their position and velocity updates
-(:func:`element_forces` + their own node loop); :func:`compute_forces` is the plain two-pass
-evaluation. Every kernel works on plain arrays in SI units.
+Work is split into ``C`` contiguous chunks (one per thread) of segments, hinges and nodes. One
+chunk adds into the force array itself; of several, each adds into its own buffer
+``fbuf[c]`` over only the range of nodes it writes, so that no two threads write the same node
+and little data moves between their caches; a node pass then sums the buffers and adds
+gravity, applied forces and numerical damping. The integrators fuse that node pass with their
+position and velocity updates (:func:`element_forces` + their own node loop);
+:func:`compute_forces` is the plain two-pass evaluation. Loops run over unsigned indices where
+they can: numba tests every array access by a signed index it cannot prove non-negative for
+wraparound, and that test cost a quarter of the stretching and bending loops. Every kernel
+works on plain arrays in SI units.
 """
 from __future__ import annotations
 

@@ -76,8 +76,9 @@ class Simulation:
     """
 
     # smallest share of a thread, nodes: at gamma = 0.6 two chunks step a 4 k-node honeycomb
-    # 1.76x faster than one (91 against 160 us), a 1.6 k-node one 1.13x, and the demo's
-    # 537-node network 0.8x (22 against 17.5 us)
+    # 1.76x faster than one (91 against 160 us), a 1.6 k-node one 1.13x; the demo's 537-node
+    # network as fast (40-43 against 42-43 us compressed to 0.55, 22 against 17.5 us
+    # unloaded), and in one chunk its results do not depend on the machine's thread count
     NODES_PER_CHUNK = 600
     # extra cost of a node whose Verlet row touches, in nodes' (see touched_ranges)
     ROW_WEIGHT = 12.0
