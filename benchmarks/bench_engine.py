@@ -186,7 +186,8 @@ def main():
           f"{numba.__version__}, load average {os.getloadavg()[0]:.2f} (other processes "
           "share the cores: compare numbers from one run)")
     print(f"parallel reference: a trivial prange loop runs {parallel_reference():.2f}x faster "
-          "on two threads than on one on this machine (the ceiling for the kernels' speed-up)")
+          "on two threads than on one on this machine (it streams 80 MB from memory: a "
+          "comparison, not a bound for the kernels' speed-up)")
     sizes = [1_000, 10_000] if args.quick else list(SIZES)
     for n in sizes:
         for gamma in (0.0, 0.6):

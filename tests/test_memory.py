@@ -103,9 +103,9 @@ def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
                    "in session 9, a slip at 0.9 I_c in the first loading only); in two of three "
                    "full-suite runs of the same code 0.97 (CI's clean clone one of them), why "
                    "not traced (node RMS 0.001 l, surface RMS 0.002-0.004 l and dent left 0-1 % "
-                   "hold every time); session 11: 0.98 alone and in two full-suite runs with "
-                   "the kernels loaded from numba's cache, failed in CI's clean clone, which "
-                   "compiles them in the process (those differ in the last bits, see README)")
+                   "hold every time); session 11: 0.98 alone, passed in two local full-suite "
+                   "runs and one of two CI clean clones; in the clone where it failed, a second "
+                   "run (kernels then loaded from numba's cache) gave 0.98; not traced")
 def test_quasi_static_erase_restores_the_pristine_response(tmp_path):
     """Claim 5 on the small network, moved quasi-statically as in the demo's erase check:
     indent, release (back onto the floor), re-compress and indent again at the old site. The
