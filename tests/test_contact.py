@@ -235,6 +235,14 @@ def test_rest_clearance_bounds_the_cut_clearance():
         assert g >= h.min() - L / REST_SAMPLES
 
 
+def _history(sim):
+    """The arrays a force evaluation updates besides the forces: the previous positions and
+    every contact's tangential spring and state."""
+    nl = sim.neighbors
+    return (sim.xp, nl.xi, nl.st, sim.hist_pl, sim.hst_pl, sim.hist_in, sim.hst_in,
+            sim.hist_inn, sim.hst_inn)
+
+
 def test_row_skip_changes_no_force():
     """Rows the force kernels skip (clear of contact since the list build, by the bound on
     how far their nodes moved) add nothing: the forces, energies and contact counts are the
@@ -257,10 +265,10 @@ def test_row_skip_changes_no_force():
     disp2 = ((sim.x - nl.x_build) ** 2).sum(axis=1)
     assert np.all(nl.row[:, 3] >= disp2 * (1 - 1e-12)) and np.max(disp2) > 0
     pl, mu_pl, ind, mu_in = sim._pack()
-    saved = [a.copy() for a in (sim.xp, nl.xi, nl.st, sim.hist_pl, sim.hst_pl)]
+    saved = [a.copy() for a in _history(sim)]
     out = []
     for skip in (True, False):
-        for a, b in zip((sim.xp, nl.xi, nl.st, sim.hist_pl, sim.hst_pl), saved):
+        for a, b in zip(_history(sim), saved):
             a[:] = b
         row = nl.row.copy()
         if not skip:
@@ -306,12 +314,10 @@ def test_chunk_write_ranges_cover_every_write(monkeypatch, shape):
     assert sim.chunks == 2 and (fr[:, 1] - fr[:, 0]).max() < 0.8 * N
     assert sim.contact_summary()["contacts"] > 5 and abs(sim.indenters[0].force[1]) > 0
     pl, mu_pl, ind_, mu_in = sim._pack()
-    saved = [a.copy() for a in (sim.xp, sim.neighbors.xi, sim.neighbors.st, sim.hist_pl,
-                                sim.hst_pl, sim.hist_in, sim.hst_in, sim.hist_inn, sim.hst_inn)]
+    saved = [a.copy() for a in _history(sim)]
     out = []
     for full in (False, True):
-        for a, b in zip((sim.xp, sim.neighbors.xi, sim.neighbors.st, sim.hist_pl, sim.hst_pl,
-                         sim.hist_in, sim.hst_in, sim.hist_inn, sim.hst_inn), saved):
+        for a, b in zip(_history(sim), saved):
             a[:] = b
         args = list(sim._args(pl, mu_pl, ind_, mu_in))
         if full:

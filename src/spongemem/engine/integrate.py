@@ -12,9 +12,9 @@ import numpy as np
 from numba import prange
 
 from spongemem.engine.jit import kernel
-from spongemem.engine.neighbors import NB_D2, NB_XB, NB_YB
 from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, add_buffers,
                                       compute_forces, element_forces, nodal_force)
+from spongemem.engine.neighbors import NB_D2, NB_XB, NB_YB
 
 DONE, REBUILD, GUARD, MAXITER = 0, 1, 2, 3
 
@@ -67,11 +67,17 @@ def _sync(x, xp, x_build):
 
 
 @kernel(inline="always")
-def _kick(n, h, v, f, free):
-    """Node n's second half kick, h = dt / (2 m_n) (s/kg)."""
+def _vclose(n, dt, x, v, f, free, m, m_grav, gx, gy, fext, eta):
+    """Node n's total force (its chunk buffers already summed into ``f``) and second half
+    kick; returns h = dt / (2 m_n) (s/kg), its gravity energy (J) and numerical damping
+    dissipation over dt (J). One division per node: the arrays may alias, so numba reloads
+    m[n] after every store, and dividing by it at each use set the pass's pace."""
+    h = 0.5 * dt / m[n]
+    eg, dv = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
     for d in range(2):
         if free[n, d]:
             v[n, d] += h * f[n, d]
+    return h, eg, dv
 
 
 @kernel(inline="always")
@@ -110,25 +116,19 @@ def _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, frange, free, vpres, m, m_gr
     dv = 0.0
     if mode != 0:
         add_buffers(lo, hi, C, f, fbuf, frange)
-    # (one division per node: the arrays may alias, so numba reloads m[n] after every store
-    # and divided by it four times, which set the pass's pace)
     if mode == 0:
         for n in range(lo, hi):
             d2 = max(d2, _vdrift(n, 0.5 * dt / m[n], dt, x, xp, v, f, free, vpres, nb_row))
     elif mode == 1:
         for n in range(lo, hi):
-            h = 0.5 * dt / m[n]
-            a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
-            _kick(n, h, v, f, free)
+            _, a, b = _vclose(n, dt, x, v, f, free, m, m_grav, gx, gy, fext, eta)
             eg += a
             dv += b
             xp[n, 0] = x[n, 0]
             xp[n, 1] = x[n, 1]
     else:
         for n in range(lo, hi):
-            h = 0.5 * dt / m[n]
-            a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
-            _kick(n, h, v, f, free)
+            h, a, b = _vclose(n, dt, x, v, f, free, m, m_grav, gx, gy, fext, eta)
             eg += a
             dv += b
             d2 = max(d2, _vdrift(n, h, dt, x, xp, v, f, free, vpres, nb_row))

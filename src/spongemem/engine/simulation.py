@@ -160,10 +160,13 @@ class Simulation:
         # would cost more in thread start-up than it saves
         self.chunks = max(1, min(self.threads, N // self.NODES_PER_CHUNK))
         self.fbuf = np.zeros((self.chunks, N, 2))
-        self._frange_static = _element_ranges(md, self.chunks)
-        self._node_reach = _rod_reach(md)
-        self.frange = np.zeros((self.chunks, 4), np.int64)
+        # one chunk writes the force array itself, over every node and row; of several,
+        # touched_ranges sets the ranges
+        self.frange = np.array([[0, N, 0, N]] * self.chunks, np.int64)
         self._frange_builds = -1
+        if self.chunks > 1:
+            self._frange_static = _element_ranges(md, self.chunks)
+            self._node_reach = _rod_reach(md)
         self.stats_raw = np.zeros((self.chunks, BODY0 + 2 * (P + K)))
         self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
@@ -211,27 +214,24 @@ class Simulation:
             body.force = st[q:q + 2].copy()
 
     def touched_ranges(self) -> np.ndarray:
-        """(C, 4) node ranges per chunk of the element pass, updated after each list build:
-        the nodes it writes (columns 0, 1: its elements', its contact nodes' and their rod
-        neighbours', and those of the segments in their Verlet rows) and the nodes whose
-        contacts it takes (2, 3). These split the nodes so that each chunk's cost is about
+        """(C, 4) node ranges per chunk of the element pass, updated after each list build
+        (one chunk: every node): the nodes it writes (columns 0, 1: its elements', its
+        contact nodes' and their rod neighbours', and those of the segments in their Verlet
+        rows) and the nodes whose contacts it takes (2, 3). These split the nodes so that each chunk's cost is about
         equal: a node weighs 1, and ROW_WEIGHT more if its row touches or nearly does (holds
         tangential history, or cleared contact by less than BUSY_GAP skins at the build):
         such a row costs about that much more than one the kernels skip (measured on the
         16 k-node benchmark). Segments and hinges split by count."""
         nl = self.neighbors
-        if self._frange_builds != nl.builds:
-            C, N = self.chunks, self.model.n_nodes
+        C, N = self.chunks, self.model.n_nodes
+        if C > 1 and self._frange_builds != nl.builds:
             fr = self.frange
             fr[:, :2] = self._frange_static
-            if C > 1:
-                busy = nl.row[:, NB_GAP] < BUSY_GAP * self.skin
-                w = np.cumsum(1.0 + self.ROW_WEIGHT * busy)
-                cut = np.searchsorted(w, w[-1] * np.arange(1, C) / C)
-                fr[:, 2] = np.concatenate([[0], cut])
-                fr[:, 3] = np.concatenate([cut, [N]])
-            else:
-                fr[0, 2:] = 0, N
+            busy = nl.row[:, NB_GAP] < BUSY_GAP * self.skin
+            w = np.cumsum(1.0 + self.ROW_WEIGHT * busy)
+            cut = np.searchsorted(w, w[-1] * np.arange(1, C) / C)
+            fr[:, 2] = np.concatenate([[0], cut])
+            fr[:, 3] = np.concatenate([cut, [N]])
             for c in range(C):
                 lo, hi = fr[c, 2], fr[c, 3]
                 fr[c, 0] = min(fr[c, 0], lo)
