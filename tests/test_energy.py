@@ -67,6 +67,35 @@ def test_determinism():
     np.testing.assert_array_equal(a.hist_pl, b.hist_pl)
 
 
+_PROCESS_RUN = """
+import hashlib
+import spongemem as sm
+from spongemem.engine import Contact, Floor, Plate, Simulation
+net = sm.honeycomb(8, 5, r=8e-5, perturbation=0.05, seed=1)
+sim = Simulation(net, contact=Contact(mu=0.5), floor=Floor(mu=0.5),
+                 plates=(Plate(0.0, "left", mu=0.5), Plate(net.width, "right", mu=0.5)),
+                 threads=1, mass_scale=100.0, damping=20.0)
+for p, s in zip(sim.plates, (1, -1)):
+    p.velocity[:] = (s * 0.03, 0.0)
+sim.run(6000)
+print(hashlib.sha1(sim.x.tobytes() + sim.v.tobytes()).hexdigest())
+"""
+
+
+def test_compiling_and_cached_processes_agree(tmp_path):
+    """The process that compiles the kernels and a later one that loads them from the cache
+    give bit-identical runs (with fused multiply-add contraction allowed they did not: the
+    first run of a config differed from its repeats)."""
+    import os
+    import subprocess
+    import sys
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "NUMBA_NUM_THREADS": "1"}
+    runs = [subprocess.run([sys.executable, "-c", _PROCESS_RUN], env=env, capture_output=True,
+                           text=True, check=True).stdout.strip() for _ in range(2)]
+    assert any(tmp_path.rglob("*.nbc")), "the first process must have written the cache"
+    assert len(runs[0]) == 40 and runs[0] == runs[1], runs
+
+
 def test_default_threads_do_not_follow_the_previous_simulation():
     """A simulation sets numba's thread count; the next one with the default must not take
     it (its chunking, hence its rounding, would depend on what ran before)."""

@@ -5,10 +5,15 @@ drops the zero test from every division in the inner loops. Valid input never di
 (rods have positive lengths, the pass-through guard stops a run before two centrelines meet,
 and the kernels test distances before dividing by them).
 
-``fastmath``: fused multiply-add, reciprocals and reassociation of sums, but not the
-no-nan / no-inf assumptions, so the kernels' nan and inf tests stay exact. The results are
-deterministic for a given machine and build, as any compiled code is; they differ from strict
-IEEE evaluation by rounding only.
+``fastmath``: reciprocals and reassociation of sums, but not the no-nan / no-inf assumptions,
+so the kernels' nan and inf tests stay exact, and not ``contract`` (fused multiply-add): with
+it, the process that compiled a kernel computed other last bits than every later process that
+loaded the same kernel from the cache (a run's first execution differed from its repeats; the
+positions of a 700-node network differed after 6000 steps, and a chaotic packing amplifies
+that). Without it the compiling and the loading processes agree bit for bit (checked with
+every kernel compiled fresh, then loaded); it costs about 10 % of the step time. The results
+are deterministic for a given machine and build; they differ from strict IEEE evaluation by
+rounding only.
 """
 from __future__ import annotations
 
@@ -20,7 +25,7 @@ import tempfile
 import numba
 from numba import njit
 
-FASTMATH = frozenset({"contract", "arcp", "nsz", "reassoc"})
+FASTMATH = frozenset({"arcp", "nsz", "reassoc"})   # no "contract": see above
 
 
 def cache_dir(src: Path = Path(__file__).parent) -> str:
