@@ -41,6 +41,8 @@ def test_defaults_and_example_parse():
      "steps[0].steps[0].time:"),
     ({**BASE, "solver": {"mode": "fast"}}, "solver.mode:"),
     ({**BASE, "steps": [{"type": "solver", "mode": "fast"}]}, "steps[0].mode:"),
+    ({**BASE, "steps": [{"type": "solver", "mode": "quasistatic", "depth_increment": 0}]},
+     "steps[0].depth_increment:"),
 ])
 def test_bad_fields_are_named(data, field):
     assert field in _err(data)

@@ -133,6 +133,24 @@ def test_solver_step_switches_to_quasistatic_increments(tmp_path):
     assert qs.mode == "quasistatic" and rate.mode == "rate"
 
 
+def test_solver_step_sets_the_quasistatic_depth_increment(tmp_path):
+    """A ``solver`` step's ``depth_increment`` (m) sets the quasi-static punch jump from there
+    on: every jump is relaxed and recorded, so an indentation to l takes 16 - 4 more records
+    at l/16 than at the default l/4."""
+    from spongemem.protocol.runner import PHASES
+
+    def loading_records(extra, out):
+        Runner(_cfg([{"type": "solver", "mode": "quasistatic", **extra},
+                     {"type": "compress", "gamma": 0.1}, {"type": "indent", "depth": L}]),
+               out).run()
+        ser = load_run(out)["series"]
+        return int(np.sum((np.asarray(ser["phase"]) == PHASES.index("load"))
+                          & (np.asarray(ser["depth"])[:, 0] > 1e-3 * L)))
+    coarse = loading_records({}, tmp_path / "coarse")
+    fine = loading_records({"depth_increment": L / 16}, tmp_path / "fine")
+    assert fine - coarse == 12 and coarse <= 6, (coarse, fine)
+
+
 def test_erase_compares_with_the_cycles_since_the_last_reset(tmp_path):
     """After a reset the erase check refers to the new reference compression: its cycles are
     the dents to erase, not those of the run before the reset."""

@@ -27,7 +27,10 @@ def demo_dict(quick: bool = False, seed: int = 1) -> dict:
     # the paper's fig. 2c-d protocol, every indentation into the erased, re-compressed
     # sample; with the first plastic P2 cycle (the same protocol, to 2 l) the loops of claim 6
     p1 = {"type": "p1", "gamma": PLASTIC, "I_c": [1 * L, 3 * L]}
-    qs, rate = ({"type": "solver", "mode": m} for m in ("quasistatic", "rate"))
+    # the erase check's punch moves in jumps of l/32: with the l/8 of the recording, two
+    # loadings of the same packing (within 0.002 l) differed by 10 % RMS, with l/32 by 1 %
+    qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 32}
+    rate = {"type": "solver", "mode": "rate"}
     return {
         "name": "demo-quick" if quick else "demo",
         "network": {"kind": "honeycomb", "nx": nx, "ny": ny, "l": L, "r": R, "segments": 4,

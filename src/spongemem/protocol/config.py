@@ -214,12 +214,15 @@ class SetFriction(_Step):
 
 
 class SetSolver(_Step):
-    """Change how the bodies move from here on (``solver.mode``, ``solver.inertial_number``):
-    for instance rate-mode P2 cycles, then a quasi-static erase check. A ``reset`` keeps it."""
+    """Change how the bodies move from here on (``solver.mode``, ``solver.inertial_number``,
+    ``solver.depth_increment``): for instance rate-mode P2 cycles, then a quasi-static erase
+    check. A ``reset`` keeps it."""
 
     type: Literal["solver"]
     mode: Literal["rate", "quasistatic"]
     inertial_number: float | None = Field(None, gt=0, le=0.3)
+    depth_increment: Pos | None = Field(None, description="quasistatic: indenter jump per "
+                                        "relaxation from here on, m (default: solver's)")
 
 
 class Reset(_Step):
@@ -405,7 +408,8 @@ type = "release"        # the erase
 
 # [[steps]]             # switch how the bodies move from here on (until the next one)
 # type = "solver"
-# mode = "quasistatic"  # "rate" or "quasistatic"; optional inertial_number
+# mode = "quasistatic"  # "rate" or "quasistatic"; optional inertial_number and
+#                       # depth_increment (m, quasistatic indenter jump per relaxation)
 
 [[steps]]
 type = "compress"

@@ -62,6 +62,7 @@ class Runner:
         self.r = float(np.mean(self.net.rod_radius))
         self.mu = cfg.contact.mu
         self.mode, self.inertial = cfg.solver.mode, cfg.solver.inertial_number
+        self.depth_increment = cfg.solver.depth_increment
         self.ops = expand(cfg)
         self.progress = progress or (lambda frac, text: None)
         binw = cfg.output.profile_bin or self.l / 4
@@ -190,7 +191,7 @@ class Runner:
         if dist == 0.0:
             return
         if self.mode == "quasistatic":
-            inc = min(spacing, sol.depth_increment or self.l / 4) if phase in ("load", "unload") \
+            inc = min(spacing, self.depth_increment or self.l / 4) if phase in ("load", "unload") \
                 else (sol.plate_increment or 0.5 * self.r)
             n = max(1, math.ceil(dist / inc))
         else:
@@ -454,6 +455,7 @@ class Runner:
         elif op.kind == "solver":
             self.mode = op.mode
             self.inertial = op.value or self.inertial
+            self.depth_increment = op.increment or self.depth_increment
         elif op.kind == "reset":
             self._new_sim()
             self._record(op.step, -1, "idle")

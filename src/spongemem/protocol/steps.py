@@ -35,6 +35,7 @@ class _Op:
     mode: str = "symmetric"
     names: tuple = ()
     protocol: str = "indent"
+    increment: float | None = None    # solver: quasi-static depth increment (m)
 
 
 def expand(cfg: C.RunConfig) -> list[_Op]:
@@ -61,7 +62,8 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
             elif isinstance(s, C.SetFriction):
                 ops.append(_Op("friction", q, s.mu, flag=s.bodies))
             elif isinstance(s, C.SetSolver):
-                ops.append(_Op("solver", q, s.inertial_number or 0.0, mode=s.mode))
+                ops.append(_Op("solver", q, s.inertial_number or 0.0, mode=s.mode,
+                               increment=s.depth_increment))
             elif isinstance(s, C.Reset):
                 ops.append(_Op("reset", q))
             elif isinstance(s, C.P2):
