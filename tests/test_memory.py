@@ -10,8 +10,8 @@ of I_c (0.333, 0.33 in session 8; 0.274, 0.24 before). The punch (3 l) covers mo
 compressed sample (about 4 l between the plates), whose plates and floor keep mu = 0.5, and
 that friction is what holds the dent: with every body's friction switched off after the
 compression the packing springs back (tested below, as on the demo's network, see the demo
-report's seed table). Claim 5 on this network is a strict xfail since session 9 (see its
-marker). On the demo's 10 x 5 network with a 4 l punch claim 3 holds on seed 1 (mu = 0:
+report's seed table). Claim 5 holds on this network with the demo's quasi-static erase
+check (punch jumps of l/32, since session 12). On the demo's 10 x 5 network with a 4 l punch claim 3 holds on seed 1 (mu = 0:
 0.007, 0.002; mu = 0.5: 0.32-0.37).
 """
 import pytest
@@ -98,26 +98,23 @@ def test_chain_fits_the_network_far_better_than_the_block(plastic_dir):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="knife edge: run alone, the fresh loading curve's "
-                   "fluctuations correlate with the first by 0.85 (three runs, session 10; 0.36 "
-                   "in session 9, a slip at 0.9 I_c in the first loading only); in two of three "
-                   "full-suite runs of the same code 0.97 (CI's clean clone one of them), why "
-                   "not traced (node RMS 0.001 l, surface RMS 0.002-0.004 l and dent left 0-1 % "
-                   "hold every time); session 11: 0.98 alone, passed in two local full-suite "
-                   "runs and one of two CI clean clones; in the clone where it failed, a second "
-                   "run (kernels then loaded from numba's cache) gave 0.98; not traced")
 def test_quasi_static_erase_restores_the_pristine_response(tmp_path):
     """Claim 5 on the small network, moved quasi-statically as in the demo's erase check:
     indent, release (back onto the floor), re-compress and indent again at the old site. The
     network returns to the pristine one, the surface to the reference, the dent goes, and the
-    fresh loading curve repeats the first one's fluctuations (measured in session 8: node RMS
-    0.001 l, surface RMS 0.017 l, dent left -1 %, correlation 1.00; sessions 9 and 10: see
-    the marker). Moved at I_n = 0.05 instead, the same
-    run failed: surface RMS 0.32 l, correlation 0.70 (session 8)."""
+    fresh loading curve repeats the first one's fluctuations. The punch moves in jumps of
+    l/32, as in the demo (session 12: node RMS 0.0011 l, surface RMS 0.0022 l, dent left 0 %,
+    correlation 0.97 over 65 points). With the l/8 of sessions 8-11 the correlation over 19
+    points was a knife edge (1.00 in session 8, 0.36 in session 9, 0.85 in session 10, 0.97
+    or 0.98 in session 11 depending on whether the process had compiled the kernels or loaded
+    them from the cache, a difference session 12 removed), and the test was a non-strict
+    xfail. Moved at I_n = 0.05 instead, the same run failed: surface RMS 0.32 l, correlation
+    0.70 (session 8)."""
     from spongemem.analysis.claims import evaluate
     from spongemem.results.rundir import load_run
 
-    qs, rate = ({"type": "solver", "mode": m} for m in ("quasistatic", "rate"))
+    qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 32}
+    rate = {"type": "solver", "mode": "rate"}
     cycle = [qs, {"type": "indent", "depth": 2 * L}, {"type": "withdraw"}, rate]
     cfg = parse_config({
         "name": "erase",

@@ -107,63 +107,71 @@ change showed:
 
 - **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
   2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
-  than the initial slope (claim 8 fails there; 7.9x quasi-statically). So the summary's
+  than the initial slope (claim 8 fails there; 7.0x quasi-statically). So the summary's
   compression observables and claim 8 come from a quasi-static compression when the run has
   one as deep as its deepest rate one (here the erase check's).
 - **Re-compression after a release.** After a release the network is back within 5e-4 to
   3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
-  first compression's within 0.004 l (RMS) at I_n = 0.05, 0.004 l quasi-statically and
-  0.001 l with a rate compression and quasi-static indentation, and the fluctuations of the
-  fresh loading curve correlate with the first by 1.00, 0.97 and 1.00. Before the contact
+  first compression's within 0.005 l (RMS) at I_n = 0.05, 0.003 l quasi-statically and
+  0.006 l with a rate compression and quasi-static indentation, and the fluctuations of the
+  fresh loading curve correlate with the first by 0.99, 0.89 and 1.00. Before the contact
   distances followed the material points (session 8) the rate re-compression was chaotic
-  (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically; there
-  its surface matches within 0.004-0.074 l over seeds 1-3, but the fluctuations correlate by
-  0.06, 0.99 and 0.41 (seeds table below): the same packing, within 0.002 l, need not repeat
-  its loading curve's fluctuations (which contacts stick and slip), and why on those seeds
-  was not traced.
+  (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically, with the
+  punch in jumps of l/32 (session 12): at the l/8 of the recording two loadings of the same
+  packing (node RMS 0.001-0.003 l) differed by 10 % RMS, at l/32, l/64 and l/128 by 1.4,
+  0.8 and 5 % (seed 1, erase steps alone), so l/8 did not resolve the quasi-static path.
+  The fluctuation correlation did not converge with the jump: -0.06, 0.72, 0.92 and 0.04 at
+  l/8 to l/128; at l/128 the two curves agree within 0.2 % up to 0.9 I_c and part at one
+  slip near the end, which the trend of a third of the range spreads over the whole
+  residual. Over seeds 1-3 the demo's surface matches within 0.006, 0.25 and 0.009 l (seed
+  2 re-buckled into another pattern) and the fluctuations correlate by 0.72, 1.00 and 0.93
+  (seeds table below).
 - **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
-  punch's return force went negative only on samples compressed at the rate: -0.72, 0 and
-  0 mN in the demo over seeds 1-3, -0.73 mN in the motion study at the rate and -1.61 mN
-  there with the same rate-compressed sample indented quasi-statically (-1.64 in session
-  10, -1.59 in session 9, 0 in session 8);
+  punch's return force went negative only on samples compressed at the rate: -0.74, 0 and
+  0 mN in the demo over seeds 1-3 (-0.72, 0, 0 in session 11), -0.73 mN in the motion study
+  at the rate and -1.63 mN there with the same rate-compressed sample indented
+  quasi-statically (-1.61 in session 11, -1.64 in session 10, -1.59 in session 9, 0 in
+  session 8);
   the quasi-static sample gave 0. The grip, and most of the stiffness of the plastic loops,
   belong to the packing that a rate compression leaves. Presumably the drag of the moving
   sample compacts it from the plates inward; this was not tested. A quasi-static 2D sample
   shows no grip, which leaves it to the 3D networks, as the issue foresaw. Round indenters
   on rate-compressed samples (grip study, 10 x 4 network) grip at gamma = 0.6 with R =
-  0.375 mm (-0.12 mN with indenter mu = 0.5, -0.33 mN with mu = 2), not at R = 0.75 mm,
+  0.375 mm (-0.12 mN with indenter mu = 0.5, -0.32 mN with mu = 2), not at R = 0.75 mm,
   and slightly when withdrawn at I_n = 0.01 (-0.03 mN); earlier realizations of the same
   grid had it the other way round, so these are single realizations near the threshold.
   At gamma = 0.8 all four points stop on the pass-through guard (two centrelines within
   30 % of their contact distance; three of four in session 8, when a junction and a touch
   of two nodes counted several times and held the packing apart more stiffly).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.132, 0.129, 0.158 (P2 to 2, 2.5 and
-  3 l), and 0.015, 0.040 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.129, 0.128, 0.156 (P2 to 2, 2.5 and
+  3 l), and 0.017, 0.034 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
   0.325, 0.367, 0.321, and 0.007, 0.002. Single runs of this buckled packing scatter by
   about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
-  alone give 0.2-1.5 (with errors of 0.7-2.4) over their factor 1.5 in I_c (motion study).
+  alone give 0.3-1.4 (with errors of 0.9-2.3) over their factor 1.5 in I_c (motion study).
   The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
-  motions: at the rate alpha = 2.46, 2.47, 2.33, at or just above the top of the paper's
-  1.6-2.4 (2.44, 2.46, 2.33 in session 10, 2.47, 2.47, 2.33 in session 9, 2.44, 2.47, 2.32
-  in session 8; 2.07, 1.96, 1.95 before the session-8 contact distances), quasi-statically
-  3.85, 3.21, 1.68 (3.85, 3.20, 1.66 in session 10). Quasi-static loops to 1 l are nearly
-  closed on seeds 1 and 2 (29 and 90 nJ against 501 and 406 nJ at the rate, I_d/I_c <=
-  0.09): that packing answers a shallow punch elastically and yields from about 2 l, so over
-  1-3 l its exponent measures the onset of yield; on seed 3 it yields from the start (585 nJ,
-  I_d/I_c = 0.40) and the exponent is 1.68. The paper's 1-18 mm are 2-36 rod lengths, far
+  motions: at the rate alpha = 2.44, 2.46, 2.33, at or just above the top of the paper's
+  1.6-2.4 (2.46, 2.47, 2.33 in session 11, 2.44, 2.46, 2.33 in session 10, 2.47, 2.47, 2.33
+  in session 9; 2.07, 1.96, 1.95 before the session-8 contact distances), quasi-statically
+  3.85, 3.22, 1.69 (3.85, 3.21, 1.68 in session 11). Quasi-static loops to 1 l are nearly
+  closed on seeds 1 and 2 (29 and 87 nJ against 515 and 406 nJ at the rate, I_d/I_c <=
+  0.07): that packing answers a shallow punch elastically and yields from about 2 l, so over
+  1-3 l its exponent measures the onset of yield; on seed 3 it yields from the start (589 nJ,
+  I_d/I_c = 0.41) and the exponent is 1.69. At the rate the same onset shows in I_d/I_c
+  (0.06-0.07 to 1.5 l, 0.33-0.37 from 2 l on seed 1) and in the local exponents between
+  successive depths (2.3, 2.7, 2.3 on seed 1). The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
   l was not tested (the demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  4-10 % quasi-statically and stays below it before on all three seeds (session 11), and on
-  none at I_n = 0.05 (join errors 10, 15, 30 %; on seed 1 the reload rises above the
-  envelope before). Over the seven realizations of this study so far (the engine's rounding
-  changed four times, the contact distances once, the counting of junction and node-node
-  touches once) that is nineteen of twenty-one quasi-statically and two of twenty-one at
-  the rate. The envelope is steep there
+  4-10 % quasi-statically and stays below it before on all three seeds (sessions 11 and 12),
+  and on none at I_n = 0.05 (join errors 6, 15, 31 %; on seed 1 the reload rises above the
+  envelope before). Over the eight realizations of this study so far (the engine's rounding
+  changed five times, the contact distances once, the counting of junction and node-node
+  touches once) that is twenty-two of twenty-four quasi-statically and two of twenty-four
+  at the rate. The envelope is steep there
   (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
   l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
   packing shifted by that much (not
@@ -172,28 +180,31 @@ change showed:
   beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
   surface after the deepest cycle can also end above the reference (seed 2: I_d/I_c = -0.17
   after the P1 indentation to 3 l of session 10's dissipation study; -0.16 after the P2 to
-  3 l of the return-point studies of sessions 8 and 11, 0.28 in session 10's), as if the
+  3 l of the return-point studies of sessions 8, 11 and 12, 0.28 in session 10's), as if the
   punch unlocked a packing that then expands upward; not examined further.
 
 ### Over network seeds
 
 The demo config with network seed 1 (the default), 2 and 3, one run each, is the seeds
 study (`python -m spongemem.studies.seeds`, table below: every claim of every run with what
-was measured; the same runs as `spongemem demo --seed N`). In session 11 claims 1, 2 and 8
-held on all three seeds, claims 3, 4, 5 and 6 on one each, claims 7 and 9 on none:
+was measured; the same runs as `spongemem demo --seed N`). In session 12 (as in session 11)
+claims 1, 2 and 8 held on all three seeds, claims 3, 4, 5 and 6 on one each, claims 7 and 9
+on none:
 
-- **Claim 5 (erase)** passes its node and surface tests on all three (node RMS 0.0004-0.002
-  l, re-compressed surface within 0.004-0.074 l of the reference, dent left 0-7 %), but the
-  fresh loading curve's fluctuations correlate with the first pristine one by 0.06, 0.99 and
-  0.41 (0.35, 1.00, 0.99 in session 10; 0.63, 0.83 on seeds 1 and 2 in session 9): the same
-  packing, within 0.002 l, need not repeat which contacts stick and slip, and with the same
-  physics and other last bits the correlation moves across the 0.9 of the criterion, so that
-  claim is a realization on the edge (why it repeats on some seeds was not traced).
-- **Claim 6**: alpha = 2.46, 2.51, 2.27 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.06-0.1
+- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0005-0.0024 l) and its
+  dent test (0-7 % left), its surface test on seeds 1 and 3 (0.006 and 0.009 l; seed 2's
+  re-compression buckled into another pattern, 0.25 l), and its fluctuation correlation on
+  seeds 2 and 3 (0.72, 1.00, 0.93; 0.06, 0.99, 0.41 in session 11 with the punch in jumps of
+  l/8, see above): the same packing, within 0.002 l, need not repeat which contacts stick
+  and slip near the end of the loading, and one late slip moves the correlation across the
+  0.9 of the criterion, so that claim is a realization on the edge.
+- **Claim 6**: alpha = 2.43, 2.51, 2.29 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.03-0.11
   above the paper's 1.6-2.4 (the dissipation study below has four depths per seed).
-- **Claim 7** fails on all three for want of free surface (1.5-1.9 D beside the punch
+- **Claim 7** fails on all three for want of free surface (1.6-1.9 D beside the punch
   against the 5 D asked for), although the plastic D is below the elastic one by more than
-  its error on seeds 2 and 3 (the localisation study below measures D on a wide sample).
+  their errors on seeds 1 and 2 (0.17 +- 0.03 against 0.31 +- 0.03 mm, 0.22 +- 0.04 against
+  0.32 +- 0.03 mm; within them on seed 3); the localisation study below measures D on a
+  wide sample.
 - **Claim 3** fails on seeds 2 and 3 because the frictionless packing keeps dents as large
   as the frictional ones, and what holds them is the plates' and floor's friction: in
   session 8 the same control (rod-rod mu = 0, compressed to 0.6) with every body's friction
@@ -205,7 +216,8 @@ held on all three seeds, claims 3, 4, 5 and 6 on one each, claims 7 and 9 on non
   narrow sample, plates 1.5 l from the punch's edges, a dent can be held by the friction at
   the plates through an otherwise frictionless network. The paper's block model has only
   rod-rod friction.
-- **Claim 9** fails on all three at the rate (join errors 9, 14 and 30 %; see above).
+- **Claim 9** fails on all three at the rate (join errors 4, 14 and 32 %, seed 1's reload
+  above the envelope before; see above).
 
 **Rounding and the contact distances.** From session 6 to 10 networks of 400 nodes or more
 stepped in two work chunks on two threads (then 1.4x faster for the demo), and since session 7 the preconditioner is assembled in numba and capped
@@ -225,7 +237,11 @@ which changes the rounding again (the demo's seed 1 I_d/I_c moved by at most 0.0
 order in which forces are summed), and networks below 1200 nodes, the demo's among them, step
 in one chunk again (`Simulation.NODES_PER_CHUNK` = 600: with the kernels of session 11 one
 chunk steps the demo network in 17.5 us, two in 22 us): the same physics, other rounding.
-Every number and study table in this report was re-measured after that (session 11).
+Session 12 compiled the kernels without fused multiply-add contraction (with it, the process
+that compiled the kernels and every later one that loaded them from numba's cache computed
+other last bits, so a config's first run differed from its repeats; they now agree bit for
+bit, `tests/test_energy.py`), and the erase check's punch moves in jumps of l/32 instead of
+l/8. Every number and study table in this report was re-measured after that (session 12).
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
 mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k
