@@ -1,14 +1,15 @@
 """Engine benchmark: node-steps per second and quasi-static relaxation cost.
 
-Prints, for honeycombs of about 1.6 k, 16 k and 70 k nodes (``SIZES`` keys are nominal),
+Prints, for honeycombs of about 1 k, 10 k and 50 k nodes (r/l = 0.1, 4 segments per rod),
 unloaded and compressed to gamma = 0.6, the explicit node-steps/s on one and two threads; then
 the force evaluations and seconds each relaxation method needs for one compression increment
-(frictionless and frictional, 1.6 k and 16 k nodes), against damped Verlet stepping tuned over
+(frictionless and frictional, 1 k and 10 k nodes), against damped Verlet stepping tuned over
 its damping and time step, to the same tolerance.
 
-The compressed state is made by compressing at a small inertial number and relaxing to
-equilibrium (so it is settled: no residual motion inflates the neighbour rebuilds), and is
-cached under ``/tmp`` per version of the engine sources (``--no-cache`` rebuilds it).
+The compressed state is made by compressing with the plates at one speed for every size and
+relaxing (so it is settled: no residual motion inflates the neighbour rebuilds), and is
+cached under ``/tmp`` per version of the engine sources (``--no-cache`` rebuilds it; the
+50 k-node state takes about 10 minutes).
 Timings are the best of three repeats.
 Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
 """
@@ -29,7 +30,7 @@ import spongemem.engine.integrate as ig
 from spongemem.engine import Contact, Floor, Plate, Simulation
 from spongemem.engine.model import stable_dt
 
-SIZES = {1_000: (12, 12), 10_000: (40, 36), 50_000: (90, 80)}
+SIZES = {1_000: (10, 9), 10_000: (32, 28), 50_000: (72, 63)}
 
 
 def _sim(cells, threads, mu=0.5):
@@ -39,17 +40,25 @@ def _sim(cells, threads, mu=0.5):
                       threads=threads, mass_scale=100.0, damping=20.0)
 
 
+PLATE_SPEED = 0.028     # m/s, each plate: the same inertial number for every size
+
+
 def _compress(sim, gamma):
-    """Dynamic compression at a strain rate giving a small inertial number, then relaxation."""
+    """Dynamic compression with both plates at ``PLATE_SPEED`` (every size is then compressed at
+    the same inertial number, so the packings, and the contacts per node, compare), then a
+    relaxation to equilibrium (dynamic relaxation; for the 50 k-node network preconditioned
+    and capped at 30 k evaluations, which leaves it settled enough that no node moves through
+    half the skin in the timed steps: the benchmark prints the rebuilds)."""
     L0 = sim.network.width
-    rate = 2.0          # 1/s
     for p, s in zip(sim.plates, (1, -1)):
-        p.velocity[:] = (s * 0.5 * rate * L0, 0.0)
-    sim.run(int(round(gamma / rate / sim.dt)))
+        p.velocity[:] = (s * PLATE_SPEED, 0.0)
+    sim.run(int(round(0.5 * gamma * L0 / PLATE_SPEED / sim.dt)))
     for p in sim.plates:
         p.velocity[:] = 0.0
     sim.set_gamma(gamma)             # remove the last fraction of a step
-    return sim.relax(method="dr")
+    if sim.model.n_nodes > 20_000:
+        return sim.relax(method="precon", max_iter=30_000)
+    return sim.relax(method="dr", max_iter=200_000)
 
 
 def _save(sim, fn):
@@ -109,7 +118,8 @@ def node_steps(cells, threads, gamma, steps, cache=True):
         t = time.perf_counter()
         sim.run(steps)
         best = max(best, sim.model.n_nodes * steps / (time.perf_counter() - t))
-    return sim.model.n_nodes, best, sim.contact_summary()["contacts"], sim.neighbors.builds - b0
+    return (sim.model.n_nodes, best, sim.contact_summary()["contacts"], sim.neighbors.builds - b0,
+            sim.chunks)
 
 
 def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
@@ -195,8 +205,9 @@ def main():
                 if threads > numba.config.NUMBA_NUM_THREADS:
                     continue
                 steps = max(200, int(1e7 / n))
-                N, rate, cont, builds = node_steps(SIZES[n], threads, gamma, steps, cache)
-                print(f"N = {N:6d} nodes  gamma = {gamma:.1f}  threads = {threads}  "
+                N, rate, cont, builds, chunks = node_steps(SIZES[n], threads, gamma, steps, cache)
+                print(f"N = {N:6d} nodes  gamma = {gamma:.1f}  threads = {threads} ({chunks} chunk"
+                      f"{'s' if chunks > 1 else ''})  "
                       f"contacts = {cont:6d} ({cont / N:.3f}/node)  {steps} steps  "
                       f"rebuilds = {builds}  {rate / 1e6:7.2f} M node-steps/s")
     print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
