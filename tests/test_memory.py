@@ -11,8 +11,8 @@ compressed sample (about 4 l between the plates), whose plates and floor keep mu
 that friction is what holds the dent: with every body's friction switched off after the
 compression the packing springs back (tested below, as on the demo's network, see the demo
 report's seed table). Claim 5 holds on this network with the demo's quasi-static erase
-check (punch jumps of l/32, since session 12). On the demo's 10 x 5 network with a 4 l punch claim 3 holds on seed 1 (mu = 0:
-0.007, 0.002; mu = 0.5: 0.32-0.37).
+check (punch jumps of l/16, since session 12). On the demo's 10 x 5 network with a 4 l
+punch claim 3 holds on seed 1 (mu = 0: 0.007, 0.002; mu = 0.5: 0.32-0.37).
 """
 import pytest
 
@@ -103,17 +103,17 @@ def test_quasi_static_erase_restores_the_pristine_response(tmp_path):
     indent, release (back onto the floor), re-compress and indent again at the old site. The
     network returns to the pristine one, the surface to the reference, the dent goes, and the
     fresh loading curve repeats the first one's fluctuations. The punch moves in jumps of
-    l/32, as in the demo (session 12: node RMS 0.0011 l, surface RMS 0.0022 l, dent left 0 %,
-    correlation 0.97 over 65 points). With the l/8 of sessions 8-11 the correlation over 19
-    points was a knife edge (1.00 in session 8, 0.36 in session 9, 0.85 in session 10, 0.97
-    or 0.98 in session 11 depending on whether the process had compiled the kernels or loaded
-    them from the cache, a difference session 12 removed), and the test was a non-strict
-    xfail. Moved at I_n = 0.05 instead, the same run failed: surface RMS 0.32 l, correlation
-    0.70 (session 8)."""
+    l/16, as in the demo (session 12: node RMS 0.0011 l, surface RMS 0.0013 l, dent left 0 %,
+    correlation 1.00 over 33 points; 0.97 over 65 at l/32). With the l/8 of sessions 8-11
+    the correlation over 19 points was a knife edge (1.00 in session 8, 0.36 in session 9,
+    0.85 in session 10, 0.97 or 0.98 in session 11 depending on whether the process had
+    compiled the kernels or loaded them from the cache, a difference session 12 removed), and
+    the test was a non-strict xfail. Moved at I_n = 0.05 instead, the same run failed:
+    surface RMS 0.32 l, correlation 0.70 (session 8)."""
     from spongemem.analysis.claims import evaluate
     from spongemem.results.rundir import load_run
 
-    qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 32}
+    qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 16}
     rate = {"type": "solver", "mode": "rate"}
     cycle = [qs, {"type": "indent", "depth": 2 * L}, {"type": "withdraw"}, rate]
     cfg = parse_config({

@@ -27,9 +27,10 @@ def demo_dict(quick: bool = False, seed: int = 1) -> dict:
     # the paper's fig. 2c-d protocol, every indentation into the erased, re-compressed
     # sample; with the first plastic P2 cycle (the same protocol, to 2 l) the loops of claim 6
     p1 = {"type": "p1", "gamma": PLASTIC, "I_c": [1 * L, 3 * L]}
-    # the erase check's punch moves in jumps of l/32: with the l/8 of the recording, two
-    # loadings of the same packing (within 0.002 l) differed by 10 % RMS, with l/32 by 1 %
-    qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 32}
+    # the erase check's punch moves in jumps of l/16: with the l/8 of the recording, two
+    # loadings of the same packing (within 0.002 l) differed by 10 % RMS, with l/16 to l/64
+    # by 0.7-1.4 % (see MOTION_NOTE)
+    qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 16}
     rate = {"type": "solver", "mode": "rate"}
     return {
         "name": "demo-quick" if quick else "demo",
@@ -117,15 +118,16 @@ change showed:
   fresh loading curve correlate with the first by 0.99, 0.89 and 1.00. Before the contact
   distances followed the material points (session 8) the rate re-compression was chaotic
   (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically, with the
-  punch in jumps of l/32 (session 12): at the l/8 of the recording two loadings of the same
-  packing (node RMS 0.001-0.003 l) differed by 10 % RMS, at l/32, l/64 and l/128 by 1.4,
-  0.8 and 5 % (seed 1, erase steps alone), so l/8 did not resolve the quasi-static path.
-  The fluctuation correlation did not converge with the jump: -0.06, 0.72, 0.92 and 0.04 at
-  l/8 to l/128; at l/128 the two curves agree within 0.2 % up to 0.9 I_c and part at one
-  slip near the end, which the trend of a third of the range spreads over the whole
-  residual. Over seeds 1-3 the demo's surface matches within 0.006, 0.25 and 0.009 l (seed
-  2 re-buckled into another pattern) and the fluctuations correlate by 0.72, 1.00 and 0.93
-  (seeds table below).
+  punch in jumps of l/16 (session 12): at the l/8 of the recording two loadings of the same
+  packing (node RMS 0.001-0.003 l) differed by 10 % RMS, at l/16, l/32, l/64 and l/128 by
+  0.7, 1.4, 0.8 and 5 % (seed 1, the erase steps alone), so l/8 did not resolve the
+  quasi-static path, and l/16 is the coarsest jump that did (each halving costs about 12 s
+  of the demo). The fluctuation correlation did not converge with the jump: -0.06, 0.96,
+  0.72, 0.92 and 0.04 from l/8 to l/128; at l/128 the two curves agree within 0.2 % up to
+  0.9 I_c and part at one slip near the end, which the trend over a third of the range
+  spreads over the whole residual. Over seeds 1-3 the demo's surface matches within
+  0.002, 0.25 and 0.07 l (seed 2 re-buckled into another pattern) and the fluctuations
+  correlate by 0.96, 0.99 and 0.47 (seeds table below).
 - **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
   punch's return force went negative only on samples compressed at the rate: -0.74, 0 and
   0 mN in the demo over seeds 1-3 (-0.72, 0, 0 in session 11), -0.73 mN in the motion study
@@ -191,20 +193,21 @@ was measured; the same runs as `spongemem demo --seed N`). In session 12 (as in 
 claims 1, 2 and 8 held on all three seeds, claims 3, 4, 5 and 6 on one each, claims 7 and 9
 on none:
 
-- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0005-0.0024 l) and its
-  dent test (0-7 % left), its surface test on seeds 1 and 3 (0.006 and 0.009 l; seed 2's
+- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0005-0.0023 l) and its
+  dent test (0-7 % left), its surface test on seeds 1 and 3 (0.002 and 0.07 l; seed 2's
   re-compression buckled into another pattern, 0.25 l), and its fluctuation correlation on
-  seeds 2 and 3 (0.72, 1.00, 0.93; 0.06, 0.99, 0.41 in session 11 with the punch in jumps of
-  l/8, see above): the same packing, within 0.002 l, need not repeat which contacts stick
-  and slip near the end of the loading, and one late slip moves the correlation across the
-  0.9 of the criterion, so that claim is a realization on the edge.
+  seeds 1 and 2 (0.96, 0.99, 0.47; 0.06, 0.99, 0.41 in session 11 with the punch in jumps
+  of l/8, see above): the same packing, within 0.002 l, need not repeat which contacts
+  stick and slip near the end of the loading, and one late slip moves the correlation
+  across the 0.9 of the criterion, so that claim is a realization on the edge.
 - **Claim 6**: alpha = 2.43, 2.51, 2.29 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.03-0.11
   above the paper's 1.6-2.4 (the dissipation study below has four depths per seed).
 - **Claim 7** fails on all three for want of free surface (1.6-1.9 D beside the punch
-  against the 5 D asked for), although the plastic D is below the elastic one by more than
-  their errors on seeds 1 and 2 (0.17 +- 0.03 against 0.31 +- 0.03 mm, 0.22 +- 0.04 against
-  0.32 +- 0.03 mm; within them on seed 3); the localisation study below measures D on a
-  wide sample.
+  against the 5 D asked for). The plastic D is below the elastic one by more than their
+  errors on seed 2 (0.22 +- 0.04 against 0.32 +- 0.03 mm), within them on seed 3; on seed
+  1 (0.17 against 0.31 +- 0.03 mm) one erase-check profile leaves its D unconstrained, which
+  the claim counts as no evidence (its error enters the mean's). The localisation study
+  below measures D on a wide sample.
 - **Claim 3** fails on seeds 2 and 3 because the frictionless packing keeps dents as large
   as the frictional ones, and what holds them is the plates' and floor's friction: in
   session 8 the same control (rod-rod mu = 0, compressed to 0.6) with every body's friction
@@ -240,7 +243,7 @@ chunk steps the demo network in 17.5 us, two in 22 us): the same physics, other 
 Session 12 compiled the kernels without fused multiply-add contraction (with it, the process
 that compiled the kernels and every later one that loaded them from numba's cache computed
 other last bits, so a config's first run differed from its repeats; they now agree bit for
-bit, `tests/test_energy.py`), and the erase check's punch moves in jumps of l/32 instead of
+bit, `tests/test_energy.py`), and the erase check's punch moves in jumps of l/16 instead of
 l/8. Every number and study table in this report was re-measured after that (session 12).
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
