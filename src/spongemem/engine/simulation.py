@@ -323,7 +323,7 @@ class Simulation:
         Converged when the largest free nodal force is below ``ftol`` (N), by default ``rtol``
         times the load scale :attr:`force_scale`. ``method="precon"`` (default) runs FIRE on
         the force preconditioned by a sparse factorisation of the stiffness, with the forces
-        taken at rest (10-60x fewer evaluations than the others; see
+        taken at rest (4-60x fewer evaluations than the others; see
         :mod:`spongemem.engine.precon`); ``"fire"`` runs FIRE on the simulation's masses,
         with velocity-dependent forces; ``"dr"`` runs FIRE on dynamic-relaxation masses, each
         node at its own stable step, with the forces taken at rest (see

@@ -109,7 +109,7 @@ class SolverConfig(_Strict):
     max_iter: int = Field(50_000, ge=100, le=10_000_000)
     relax: Literal["precon", "fire", "dr"] = Field(
         "precon", description="relaxation method: FIRE preconditioned by the factorised "
-        "stiffness (8-60x fewer evaluations; a stalled one hands over to fire), FIRE on the "
+        "stiffness (4-60x fewer evaluations; a stalled one hands over to fire), FIRE on the "
         "physical masses, or on dynamic-relaxation masses")
     plate_increment: Pos | None = None
     depth_increment: Pos | None = None
