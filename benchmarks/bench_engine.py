@@ -167,9 +167,12 @@ def _sines(a):
     return s
 
 
+_REF = np.random.default_rng(0).random(10_000_000)
+
+
 def parallel_reference():
     """Speed-up of an embarrassingly parallel loop on two threads (best of three)."""
-    a = np.random.default_rng(0).random(10_000_000)
+    a = _REF
     _sines(a)
     best = {}
     for th in (1, 2):
@@ -206,10 +209,15 @@ def main():
                     continue
                 steps = max(200, int(1e7 / n))
                 N, rate, cont, builds, chunks = node_steps(SIZES[n], threads, gamma, steps, cache)
+                # the VM's second core is not always there: the reference loop, timed right
+                # after, says how much two threads could gain at that moment
+                extra = "" if threads == 1 else (f"  {rate / one:.2f}x one thread (reference "
+                                                 f"loop now {parallel_reference():.2f}x)")
+                one = rate
                 print(f"N = {N:6d} nodes  gamma = {gamma:.1f}  threads = {threads} ({chunks} chunk"
                       f"{'s' if chunks > 1 else ''})  "
                       f"contacts = {cont:6d} ({cont / N:.3f}/node)  {steps} steps  "
-                      f"rebuilds = {builds}  {rate / 1e6:7.2f} M node-steps/s")
+                      f"rebuilds = {builds}  {rate / 1e6:7.2f} M node-steps/s{extra}")
     print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
           "converged to rtol = 1e-4):")
     problems = [(1_000, 0.3, 0.0, 0.002, True), (1_000, 0.3, 0.0, 0.01, False),
