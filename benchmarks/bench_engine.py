@@ -16,6 +16,7 @@ Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import platform
@@ -167,12 +168,14 @@ def _sines(a):
     return s
 
 
-_REF = np.random.default_rng(0).random(10_000_000)
+@functools.cache
+def _reference_data():
+    return np.random.default_rng(0).random(10_000_000)
 
 
 def parallel_reference():
     """Speed-up of an embarrassingly parallel loop on two threads (best of three)."""
-    a = _REF
+    a = _reference_data()      # made once, on first use: not on import
     _sines(a)
     best = {}
     for th in (1, 2):

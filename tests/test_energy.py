@@ -1,5 +1,8 @@
 """Invariants of the explicit integrator: energy conservation and determinism."""
+import os
 from pathlib import Path
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -86,9 +89,6 @@ def test_compiling_and_cached_processes_agree(tmp_path):
     """The process that compiles the kernels and a later one that loads them from the cache
     give bit-identical runs (with fused multiply-add contraction allowed they did not: the
     first run of a config differed from its repeats)."""
-    import os
-    import subprocess
-    import sys
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "NUMBA_NUM_THREADS": "1"}
     runs = [subprocess.run([sys.executable, "-c", _PROCESS_RUN], env=env, capture_output=True,
                            text=True, check=True).stdout.strip() for _ in range(2)]

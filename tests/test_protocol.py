@@ -137,7 +137,7 @@ def test_solver_step_sets_the_quasistatic_depth_increment(tmp_path):
     """A ``solver`` step's ``depth_increment`` (m) sets the quasi-static punch jump from there
     on: every jump is relaxed and recorded, so an indentation to l takes 16 - 4 more records
     at l/16 than at the default l/4."""
-    from spongemem.protocol.runner import PHASES
+    from spongemem.results.rundir import PHASES
 
     def loading_records(extra, out):
         Runner(_cfg([{"type": "solver", "mode": "quasistatic", **extra},
