@@ -169,3 +169,24 @@ def test_console_summary_fits_80_columns_and_lists_the_claims(tmp_path):
     assert max(len(s) for s in lines) <= 80 and "…" not in r.stdout
     claims = next(s for s in lines if s.startswith("paper's claims:"))
     assert claims.startswith("paper's claims: holds 1, 2, 9")
+
+
+def test_friction_claim_needs_a_frictional_dent_and_a_frictionless_spring_back():
+    """Claim 3 compares dents at the same I_c: the frictionless one must be small in size
+    (a surface left above the reference, I_d < 0, has not sprung back either) and at most a
+    quarter of the frictional one, which must be a dent (I_d > 0): a frictional run that
+    kept none gives no evidence that friction keeps it."""
+    import numpy as np
+    from spongemem.analysis.claims import _elastic, _frictionless, _Run
+
+    def run(ratio_mu, ratio_0, gamma=0.6):
+        cyc = {"index": [0, 1], "gamma": [gamma, gamma], "mu": [0.5, 0.0], "I_c": [1e-3, 1e-3],
+               "I_d_surface": [1e-3 * ratio_mu, 1e-3 * ratio_0], "protocol": ["P2", "P2"]}
+        return _Run({"cycles": cyc, "series": {}, "summary": {"config": {"network": {"l": 5e-4}}}})
+
+    assert _frictionless(run(0.3, 0.01)).status == "holds"
+    assert _frictionless(run(0.3, 0.1)).status == "fails"         # more than a quarter
+    assert _frictionless(run(0.3, -0.05)).status == "fails"       # ended above the reference
+    assert _frictionless(run(-0.04, -0.19)).status == "fails"     # no frictional dent
+    assert _elastic(run(0.001, 0.0, gamma=0.1)).status == "holds"
+    assert _elastic(run(-0.05, 0.0, gamma=0.1)).status == "fails"

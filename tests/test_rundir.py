@@ -113,3 +113,15 @@ def test_deferred_rows_keep_their_order_and_reach_the_file(tmp_path):
     got = h5.read_group(tmp_path / "s.h5", "s")
     assert list(got["a"]) == [*range(4 + h5.DEFER_ROWS), -1.0]
     assert got["tag"][0] == "t0" and got["tag"][-1] == "last"
+
+
+def test_report_gives_the_largest_overlap_and_where():
+    """The report's solver section names the run's largest rod-rod overlap (fraction of r),
+    its gamma and phase, and how many records exceed 5 % of r."""
+    from spongemem.results.report import _overlap_lines
+    run = {"series": {"max_overlap": np.array([0.01, 0.2, 0.03, 0.06]),
+                      "gamma": np.array([0.1, 0.6, 0.6, 0.6]), "phase": np.array([3, 1, 2, 2])},
+           "attrs": {"phases": ["idle", "load", "unload", "compress"]}}
+    (line,) = _overlap_lines(run)
+    assert "20.0 % of r (gamma = 0.60, load)" in line and "2 of 4 records" in line
+    assert _overlap_lines({"series": {}, "attrs": {}}) == []

@@ -76,6 +76,40 @@ def test_preconditioned_relaxation_finds_the_same_equilibrium_with_5x_fewer_eval
     assert 5 * rb.force_evaluations <= ra.force_evaluations
 
 
+def test_restored_checkpoint_replays_bit_for_bit():
+    """A preconditioned relaxation that stalls far from equilibrium hands over to FIRE from the
+    state it began in (``Simulation._checkpoint`` / ``_restore``). Restoring must bring back
+    every mutable part of the state: positions, the tangential histories of rod-rod, plate,
+    floor and indenter contacts, the neighbour list and the energy accounts, so that the same
+    steps from it give the same bits (a part left out would carry the first run's end state
+    into the second)."""
+    from spongemem.engine import Indenter, Plate
+    net = sm.honeycomb(10, 5, l=5e-4, r=8e-5, perturbation=0.05, seed=1)
+    top = float(net.nodes[:, 1].max())
+    ind = Indenter(0.5 * net.width, top + 3e-4, shape="round", diameter=8e-4, mu=0.5)
+    sim = Simulation(net, contact=Contact(mu=0.5), floor=Floor(mu=0.5), indenters=[ind],
+                     plates=(Plate(0.0, "left", mu=0.5), Plate(net.width, "right", mu=0.5)))
+    sim.plates[1].velocity[:] = (-2.0, 0.0)
+    sim.run(3000)
+    sim.plates[1].velocity[:] = 0.0
+    sim.v[:] = 0.0
+    start = sim._checkpoint()
+    builds, runs = sim.neighbors.builds, []
+    for _ in range(2):
+        sim._restore(start)
+        sim.run(3000)
+        runs.append([sim.x.copy(), sim.f.copy(), sim.neighbors.xi.copy(), sim.hist_pl.copy(),
+                     sim.hist_in.copy(), sim.hist_inn.copy(), sim.acc.copy()])
+    cs = sim.contact_summary()
+    # the runs rebuilt the list, kept contacts and slid (friction dissipated energy)
+    assert sim.neighbors.builds > builds + 2 and cs["sticking"] > 0
+    assert runs[0][6][0] > start[1][0]
+    assert np.any(sim.hist_pl != 0) and (np.any(sim.hist_in != 0) or np.any(sim.hist_inn != 0))
+    assert np.abs(runs[0][0] - start[0]).max() > 1e-3 * float(net.rod_radius.mean())
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_preconditioner_solves_with_the_factors_of_the_free_block():
     """lu_solve with SuperLU's factors (row and column permutations) equals a dense solve of
     the free-free block of a symmetric definite matrix, and leaves fixed DOFs at 0; the

@@ -113,9 +113,10 @@ change showed:
   one as deep as its deepest rate one (here the erase check's).
 - **Re-compression after a release.** After a release the network is back within 5e-4 to
   3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
-  first compression's within 0.005 l (RMS) at I_n = 0.05, 0.003 l quasi-statically and
-  0.006 l with a rate compression and quasi-static indentation, and the fluctuations of the
-  fresh loading curve correlate with the first by 0.99, 0.89 and 1.00. Before the contact
+  first compression's within 0.004 l (RMS) at I_n = 0.05, 0.005 l quasi-statically and
+  0.003 l with a rate compression and quasi-static indentation, and the fluctuations of the
+  fresh loading curve correlate with the first by 1.00, -0.40 and 1.00 (0.99, 0.89, 1.00
+  in session 12, before the restarts of stalled relaxations, see below). Before the contact
   distances followed the material points (session 8) the rate re-compression was chaotic
   (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically, with the
   punch in jumps of l/16 (session 12): at the l/8 of the recording two loadings of the same
@@ -126,14 +127,14 @@ change showed:
   0.72, 0.92 and 0.04 from l/8 to l/128; at l/128 the two curves agree within 0.2 % up to
   0.9 I_c and part at one slip near the end, which the trend over a third of the range
   spreads over the whole residual. Over seeds 1-3 the demo's surface matches within
-  0.002, 0.25 and 0.07 l (seed 2 re-buckled into another pattern) and the fluctuations
-  correlate by 0.96, 0.99 and 0.47 (seeds table below).
+  0.003, 0.25 and 0.012 l (seed 2 re-buckled into another pattern) and the fluctuations
+  correlate by 0.97, 0.99 and 1.00 (seeds table below; 0.96, 0.99, 0.47 in session 12).
 - **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
   punch's return force went negative only on samples compressed at the rate: -0.74, 0 and
   0 mN in the demo over seeds 1-3 (-0.72, 0, 0 in session 11), -0.73 mN in the motion study
-  at the rate and -1.63 mN there with the same rate-compressed sample indented
-  quasi-statically (-1.61 in session 11, -1.64 in session 10, -1.59 in session 9, 0 in
-  session 8);
+  at the rate and -1.47 mN there with the same rate-compressed sample indented
+  quasi-statically (-1.63 in session 12, -1.61 in session 11, -1.64 in session 10, -1.59
+  in session 9, 0 in session 8);
   the quasi-static sample gave 0. The grip, and most of the stiffness of the plastic loops,
   belong to the packing that a rate compression leaves. Presumably the drag of the moving
   sample compacts it from the plates inward; this was not tested. A quasi-static 2D sample
@@ -144,9 +145,16 @@ change showed:
   grid had it the other way round, so these are single realizations near the threshold.
   At gamma = 0.8 all four points stop on the pass-through guard (two centrelines within
   30 % of their contact distance; three of four in session 8, when a junction and a touch
-  of two nodes counted several times and held the packing apart more stiffly).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.129, 0.128, 0.156 (P2 to 2, 2.5 and
-  3 l), and 0.017, 0.034 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+  of two nodes counted several times and held the packing apart more stiffly). That strain
+  is beyond this network's full density: the rods would fill at least 1.30 of the sample
+  compressed to 0.8 without overlap (r/l = 0.16 struts fill 0.37 of the pristine sample,
+  which rises by only 30 %), so the compression alone drives overlaps to 1.07 r and the
+  plate stress to 2.3 MPa (10 kPa at 0.6) before the punch comes down; the grip study
+  table says so for each point. The demo's plastic state, 0.6, lies below it (largest
+  overlap there 13-16 % of r, under the punch; the report's solver section gives it).
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.075, 0.170, 0.186 (P2 to 2, 2.5 and
+  3 l; 0.129, 0.128, 0.156 in session 12), and 0.017, 0.034 with rod-rod mu = 0 (claim 3
+  misses 0.03 at 3 l). At the rate:
   0.325, 0.367, 0.321, and 0.007, 0.002. Single runs of this buckled packing scatter by
   about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
@@ -157,28 +165,33 @@ change showed:
   motions: at the rate alpha = 2.44, 2.46, 2.33, at or just above the top of the paper's
   1.6-2.4 (2.46, 2.47, 2.33 in session 11, 2.44, 2.46, 2.33 in session 10, 2.47, 2.47, 2.33
   in session 9; 2.07, 1.96, 1.95 before the session-8 contact distances), quasi-statically
-  3.85, 3.22, 1.69 (3.85, 3.21, 1.68 in session 11). Quasi-static loops to 1 l are nearly
+  3.79, 3.15, 1.66 (3.85, 3.22, 1.69 in session 12). Quasi-static loops to 1 l are nearly
   closed on seeds 1 and 2 (29 and 87 nJ against 515 and 406 nJ at the rate, I_d/I_c <=
   0.07): that packing answers a shallow punch elastically and yields from about 2 l, so over
   1-3 l its exponent measures the onset of yield; on seed 3 it yields from the start (589 nJ,
-  I_d/I_c = 0.41) and the exponent is 1.69. At the rate the same onset shows in I_d/I_c
+  I_d/I_c = 0.41) and the exponent is 1.66. At the rate the same onset shows in I_d/I_c
   (0.06-0.07 to 1.5 l, 0.33-0.37 from 2 l on seed 1) and in the local exponents between
   successive depths (2.3, 2.7, 2.3 on seed 1). The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
   l was not tested (the demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  4-10 % quasi-statically and stays below it before on all three seeds (sessions 11 and 12),
-  and on none at I_n = 0.05 (join errors 6, 15, 31 %; on seed 1 the reload rises above the
-  envelope before). Over the eight realizations of this study so far (the engine's rounding
-  changed five times, the contact distances once, the counting of junction and node-node
-  touches once) that is twenty-two of twenty-four quasi-statically and two of twenty-four
-  at the rate. The envelope is steep there
+  4 and 8 % quasi-statically on seeds 2 and 3 (within 4-10 % on all three in sessions 11
+  and 12), and on none at I_n = 0.05 (join errors 6, 15, 31 %; on seed 1 the reload rises
+  above the envelope before). Quasi-statically on seed 1 (session 13) the first reload
+  stays below the envelope and reaches it only past I_c^(n-1): 3.4 mN there against the
+  envelope's 5.0 mN, which cycle 1's loading reached in its last jump (from 3.5 mN), a
+  31 % join error at a depth where the envelope itself rises by 40 % in one increment.
+  Over the nine realizations of this study so far (the engine's rounding changed five
+  times, the contact distances once, the counting of junction and node-node touches once,
+  the restart of stalled relaxations once) that is twenty-four of twenty-seven
+  quasi-statically and two of twenty-seven at the rate. The envelope is steep there
   (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
   l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
   packing shifted by that much (not
   examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold there in the
-  motion study, a quasi-static plastic P2 loses claims 3 and 4 and costs about 50 s more,
+  motion study, a quasi-static plastic P2 loses claims 3 and 4, and since session 13 claim 2
+  (I_d/I_c = 0.075 at 2 l), and costs about 50 s more,
   beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
   surface after the deepest cycle can also end above the reference (seed 2: I_d/I_c = -0.17
   after the P1 indentation to 3 l of session 10's dissipation study; -0.16 after the P2 to
@@ -189,17 +202,19 @@ change showed:
 
 The demo config with network seed 1 (the default), 2 and 3, one run each, is the seeds
 study (`python -m spongemem.studies.seeds`, table below: every claim of every run with what
-was measured; the same runs as `spongemem demo --seed N`). In session 12 (as in session 11)
-claims 1, 2 and 8 held on all three seeds, claims 3, 4, 5 and 6 on one each, claims 7 and 9
-on none:
+was measured; the same runs as `spongemem demo --seed N`). In session 13 claims 1, 2 and 8
+held on all three seeds, claim 5 on two, claims 3, 4 and 6 on one each, claims 7 and 9 on
+none (in sessions 11 and 12 claim 5 on one):
 
-- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0005-0.0023 l) and its
-  dent test (0-7 % left), its surface test on seeds 1 and 3 (0.002 and 0.07 l; seed 2's
+- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0005-0.0026 l) and its
+  dent test (0-7 % left), its surface test on seeds 1 and 3 (0.003 and 0.012 l; seed 2's
   re-compression buckled into another pattern, 0.25 l), and its fluctuation correlation on
-  seeds 1 and 2 (0.96, 0.99, 0.47; 0.06, 0.99, 0.41 in session 11 with the punch in jumps
-  of l/8, see above): the same packing, within 0.002 l, need not repeat which contacts
-  stick and slip near the end of the loading, and one late slip moves the correlation
-  across the 0.9 of the criterion, so that claim is a realization on the edge.
+  all three (0.97, 0.99, 1.00; 0.96, 0.99, 0.47 in session 12, 0.06, 0.99, 0.41 in session
+  11 with the punch in jumps of l/8, see above): the same packing, within 0.002 l, need not
+  repeat which contacts stick and slip near the end of the loading, and one late slip
+  moves the correlation across the 0.9 of the criterion, so that claim is a realization on
+  the edge (seed 3's rose from 0.47 to 1.00 when the stalled relaxations of its loadings
+  began to restart, session 13).
 - **Claim 6**: alpha = 2.43, 2.51, 2.29 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.03-0.11
   above the paper's 1.6-2.4 (the dissipation study below has four depths per seed).
 - **Claim 7** fails on all three for want of free surface (1.6-1.9 D beside the punch
@@ -244,7 +259,9 @@ Session 12 compiled the kernels without fused multiply-add contraction (with it,
 that compiled the kernels and every later one that loaded them from numba's cache computed
 other last bits, so a config's first run differed from its repeats; they now agree bit for
 bit, `tests/test_energy.py`), and the erase check's punch moves in jumps of l/16 instead of
-l/8. Every number and study table in this report was re-measured after that (session 12).
+l/8. Session 13 restarted stalled relaxations that had left the packing far from
+equilibrium (below). Every number and study table in this report was re-measured after that
+(session 13).
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
 mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k
@@ -258,13 +275,30 @@ material points and every node counting its own touches those tests gave at most
 with junctions and node-node touches counted once, 2e-4, and they fail above 2e-3), and
 the same loops round the nodes that carry the capped residuals pick up at most 5e-10 J
 (|F| x radius is 1-3e-7 J there). After session 8 the control
-alone capped 4 of 13 rounds (41 k evaluations); the whole demo now caps 4 of 230
-relaxations on seed 1 (4 in sessions 8 and 9, 13 before), 2 and 3 on seeds 2 and 3 (3 and 3
-in session 9). What still holds those back was not traced; the plates
+alone capped 4 of 13 rounds (41 k evaluations); the whole demo capped 4 of 230
+relaxations on seed 1 in sessions 8 and 9 (13 before), 2 and 3 on seeds 2 and 3 (3 and 3
+in session 9); since the finer erase-check jumps of session 12, 6 of 290 (below). What still holds those back was not traced; the plates
 and floor keep their friction in the control. With `rest_fraction` = 0.9 the fused material
 of the junctions repelled once compressed by a tenth, a second, stiff junction spring:
 the demo (seed 1, before the preconditioner fix of session 8) capped 23 relaxations and
 its frictionless control kept 0.22 I_c at 3 l.
+
+**Stalled preconditioned relaxations (session 13).** In the erase check's first quasi-static
+loading (seed 1) three successive relaxations ended capped at 0.45-0.6 x EI/l^2, a
+residual spread over nodes deep in the packing, while F_ind crept by 5 % over twelve more
+rounds of 10 k evaluations: the preconditioned steps had stalled, and FIRE, which then went
+on from there, converged in none of them (nor dynamic relaxation); from the state each
+relaxation began in, FIRE converged in two of the three (and dynamic relaxation in one).
+Contacts had slid along the preconditioned path (10-28 sliding against 2 on FIRE's), and
+the packing they left was no equilibrium. A stall whose FIRE hand-over still ends more than
+100 tolerances off equilibrium now starts FIRE again from where the relaxation began
+(`precon.RESTART`; 11 restarts in the demo, the report's solver section counts them): that
+loading's relaxations all converge, its peak force is 3.47 mN against 4.05 mN before, and
+the demo caps 6 of 290 relaxations (9 before), for 5 % more force evaluations. Restarting
+at every stall instead (FIRE from the start with the rest of the budget) also converged
+those three, but made the re-compression follow another path than the first compression
+(surface RMS 0.03-0.06 l against 0.003 l, fluctuation correlation 0.23-0.67): a stall, and
+with it the relaxation method, then depends on the last bits of the state.
 
 ### Localisation (claim 7)
 

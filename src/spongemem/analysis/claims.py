@@ -78,9 +78,10 @@ class _Run:
 def _elastic(r: _Run) -> Claim:
     sel = r.state("elastic")
     v = r.ratio()[sel]
-    ok = bool(np.all(v <= 0.03)) if v.size else None
+    # a surface left above the reference has not sprung back to it either
+    ok = bool(np.all(np.abs(v) <= 0.03)) if v.size else None
     return Claim(1, "elastic state springs back", f"I_d/I_c = {', '.join(_f(x) for x in v) or '-'}",
-                 "I_d(surface)/I_c <= 0.03 in every elastic cycle", _status(ok))
+                 "|I_d(surface)|/I_c <= 0.03 in every elastic cycle", _status(ok))
 
 
 def _plastic_cycles(r: _Run):
@@ -106,10 +107,13 @@ def _frictionless(r: _Run) -> Claim:
         same = plastic[np.isclose(Ic[plastic], Ic[c], rtol=1e-3)]
         if same.size:
             pairs.append((rat[c], float(np.mean(rat[same]))))
-    ok = all(v0 <= 0.03 and v0 <= 0.25 * v for v0, v in pairs) if pairs else None
+    # a frictionless surface left above the reference has not sprung back, and a frictional
+    # run that kept no dent (a surface above the reference) has nothing to compare with
+    ok = all(abs(v0) <= 0.03 and abs(v0) <= 0.25 * v for v0, v in pairs) if pairs else None
     txt = ", ".join(f"{_f(v0)} (mu > 0: {_f(v)})" for v0, v in pairs) or "-"
     return Claim(3, "friction is the cause", f"mu = 0: I_d/I_c = {txt}",
-                 "mu = 0 gives I_d/I_c <= 0.03 and <= 1/4 of the frictional value", _status(ok))
+                 "mu = 0 gives |I_d/I_c| <= 0.03 and <= 1/4 of the frictional value",
+                 _status(ok))
 
 
 def _grip(r: _Run) -> Claim:

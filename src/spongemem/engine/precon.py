@@ -45,6 +45,8 @@ UPHILL_REFRESH = 3
 # no halving of the residual in this many iterations: the relaxation has stalled
 STALL_ITER = 500
 STALL_GAIN = 0.5
+# a stall with a residual above this many tolerances hands over to FIRE from the start
+RESTART = 100.0
 # a refresh for moved nodes waits this many iterations per unit of fill per degree of freedom
 PAYBACK = 1.0
 # largest move of a node in one iteration, in units of the smallest rod radius

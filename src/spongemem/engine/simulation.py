@@ -114,6 +114,7 @@ class Simulation:
         self.force_evaluations = 0
         self.precon_factorisations = 0
         self.precon_stalls = 0      # preconditioned relaxations that handed over to FIRE
+        self.precon_restarts = 0    # ... of them from the state they began in
         b = network.thickness
         c = self.contact
         self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard,
@@ -329,7 +330,9 @@ class Simulation:
         node at its own stable step, with the forces taken at rest (see
         :mod:`spongemem.engine.relax` for what the paths preserve; with friction or near
         buckling, where there are several stable states, methods and increment sizes can end
-        on different ones).
+        on different ones). A preconditioned relaxation that stalls hands over to FIRE for the
+        rest of ``max_iter``; if that ends more than ``precon.RESTART`` tolerances off
+        equilibrium, FIRE starts again from the initial state with ``max_iter`` of its own.
 
         Examples
         --------
@@ -351,8 +354,9 @@ class Simulation:
         self._static = True
         try:
             self._evaluate(0.0)
-            loop = ()
+            loop, start = (), None
             if method == "precon":
+                start = self._checkpoint()
                 its = self._relax_precon(tol, int(max_iter))
                 if self.last_code != ig.DONE and its < max_iter:
                     # stalled (a jammed packing whose contact forces chatter): FIRE on the
@@ -364,6 +368,21 @@ class Simulation:
                 h = self.dt_static
                 fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
                 loop = self._loop(self._fire, int(max_iter) - its, fs, tol)
+                if start is not None:
+                    for done in loop:
+                        its += done
+                    loop = ()
+                    if self.last_code != ig.DONE and \
+                            ig.residual(self.f, self.free) > pc.RESTART * tol:
+                        # still far from equilibrium: the preconditioned steps led the
+                        # packing astray (contacts slid on their way; on the demo's erase
+                        # check neither FIRE nor dynamic relaxation converged from where
+                        # three stalls at 4e3 tolerances left it, FIRE from the start did
+                        # in two): FIRE from the state the relaxation began in, with a
+                        # budget of its own
+                        self.precon_restarts += 1
+                        self._restore(start)
+                        loop = self._loop(self._fire, int(max_iter), fs, tol)
             elif method == "dr":
                 p = rx.FIRE_DR
                 fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"],
@@ -378,6 +397,31 @@ class Simulation:
             self.v[:] = 0.0
         res = float(ig.residual(self.f, self.free))
         return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
+
+    def _checkpoint(self):
+        """The positions, contact histories and energy accounts, for :meth:`_restore`."""
+        nl = self.neighbors
+        # a list build replaces ptr, j, p and x_build; steps change xi, st and row in place
+        return (self.x.copy(), self.acc.copy(), nl.ptr, nl.j, nl.p, nl.x_build, nl.body_build,
+                nl.xi.copy(), nl.st.copy(), nl.row.copy(),
+                [h.copy() for h in (self.hist_pl, self.hst_pl, self.hist_in, self.hst_in,
+                                    self.hist_inn, self.hst_inn)])
+
+    def _restore(self, state):
+        """Back to a :meth:`_checkpoint` (at rest; bodies must not have moved since)."""
+        x, acc, ptr, j, p, xb, bb, xi, st, row, hist = state
+        nl = self.neighbors
+        self.x[:] = x
+        self.xp[:] = x              # (the tangential springs see x - xp as a slip increment)
+        self.v[:] = 0.0
+        self.acc[:] = acc
+        nl.ptr, nl.j, nl.p, nl.x_build, nl.body_build = ptr, j, p, xb, bb
+        nl.xi, nl.st, nl.row = xi.copy(), st.copy(), row.copy()
+        nl.builds += 1              # the chunks' node ranges follow the list
+        for h, h0 in zip((self.hist_pl, self.hst_pl, self.hist_in, self.hst_in, self.hist_inn,
+                          self.hst_inn), hist):
+            h[:] = h0
+        self._evaluate(0.0)
 
     def _relax_precon(self, tol, max_iter):
         p = pc.FIRE_PRE

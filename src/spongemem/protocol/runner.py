@@ -73,6 +73,8 @@ class Runner:
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
         self.extended = 0      # extra rounds given to relaxations stopped mid-rearrangement
+        self.near_tolerance = 0    # capped relaxations within NEAR tolerances
+        self.stalls = [0, 0]   # preconditioned relaxations stalled; restarted from their start
         # per config step: wall time (s), force evaluations, relaxations, capped relaxations
         self.costs: dict[int, list] = {}
         self._new_sim()
@@ -120,26 +122,32 @@ class Runner:
     # in the chatter of a jammed packing; it gets up to EXTENSIONS more rounds of max_iter,
     # as long as each round at least halves the residual (a chattering one does not)
     AVALANCHE, EXTENSIONS = 1.0, 3
+    # a capped relaxation within this many tolerances is reported as near it
+    NEAR = 10.0
 
     def _relax(self, rtol):
         """FIRE relaxation capped at ``solver.max_iter`` (extended while the packing is still
         rearranging, see ``AVALANCHE``); unconverged ones are counted (and reported) rather
         than stopping the run: deep in densification frictional packings can keep a residual
         far above the tolerance."""
-        sol = self.cfg.solver
-        res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
+        sol, sim = self.cfg.solver, self.sim
+        stalls = (sim.precon_stalls, sim.precon_restarts)
+        res = sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         before = math.inf
         for _ in range(self.EXTENSIONS):
-            if res.converged or res.residual <= self.AVALANCHE * self.sim.force_scale \
+            if res.converged or res.residual <= self.AVALANCHE * sim.force_scale \
                     or res.residual > 0.5 * before:
                 break
             self.extended += 1
             before = res.residual
-            res = self.sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
+            res = sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         self.relaxations += 1
+        self.stalls[0] += sim.precon_stalls - stalls[0]
+        self.stalls[1] += sim.precon_restarts - stalls[1]
         if not res.converged:
             self.unconverged += 1
-            self.worst_residual = max(self.worst_residual, res.residual / self.sim.force_scale)
+            self.near_tolerance += res.residual <= self.NEAR * res.tolerance
+            self.worst_residual = max(self.worst_residual, res.residual / sim.force_scale)
         return res
 
     def _park_height(self):
@@ -416,6 +424,9 @@ class Runner:
                                "unconverged_relaxations": self.unconverged,
                                "worst_residual_over_force_scale": self.worst_residual,
                                "extended_relaxations": self.extended,
+                               "capped_near_tolerance": self.near_tolerance,
+                               "precon_stalls": self.stalls[0],
+                               "precon_restarts": self.stalls[1],
                                "compression_records": self.compression_records,
                                "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
         return self.writer.summary()

@@ -2,8 +2,8 @@
 observables, the erase checks and the figures."""
 from __future__ import annotations
 
+import json
 import math
-
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +47,25 @@ def _sig(v, n: int = 4) -> str:
 
 HEADER = ["cycle", "protocol", "indenter", "gamma", "mu", "I_c (mm)", "I_d force (mm)",
           "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)", "F_max (mN)", "F_min (mN)"]
+
+
+def _overlap_lines(run) -> list[str]:
+    """The largest rod-rod overlap of the run (fraction of r), where it happened, and how often
+    the 5 % of r of the engine's validation runs was exceeded: a penalty contact this deep
+    adds compliance the rods do not have."""
+    ser, at = run.get("series", {}), run.get("attrs", {})
+    ov = np.asarray(ser.get("max_overlap", []), float)
+    if not ov.size or not np.isfinite(ov).any():
+        return []
+    k = int(np.nanargmax(ov))
+    names = at.get("phases", [])
+    names = json.loads(names) if isinstance(names, str) else list(names)
+    ph = int(ser["phase"][k]) if "phase" in ser else -1
+    where = f"gamma = {float(ser['gamma'][k]):.2f}" + (f", {names[ph]}" if 0 <= ph < len(names)
+                                                        else "")
+    return [f"- largest rod-rod overlap {100 * ov[k]:.1f} % of r ({where}); above 5 % of r in "
+            f"{int(np.sum(ov > 0.05))} of {ov.size} records (95th percentile "
+            f"{100 * np.nanpercentile(ov, 95):.1f} %)"]
 
 
 def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
@@ -93,7 +112,13 @@ def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
         lines += ["", "## Solver", "",
                   f"- {at['relaxations']} FIRE relaxations, {at['unconverged_relaxations']} stopped "
                   f"at the iteration cap (worst residual {at['worst_residual_over_force_scale']:.3g} "
-                  "x EI/l^2)"]
+                  "x EI/l^2" + (f"; {at['capped_near_tolerance']} of them within 10x the tolerance)"
+                                if "capped_near_tolerance" in at else ")")]
+        lines += _overlap_lines(run)
+        if "precon_stalls" in at:
+            lines.append(f"- {at['precon_stalls']} preconditioned relaxations stalled and handed "
+                         f"over to FIRE, {at['precon_restarts']} of them far from equilibrium and "
+                         "so from the state they began in")
     if at.get("step_costs"):
         lines += ["", "Where the time went (wall time of this run, force evaluations):", "",
                   "| step | type | wall (s) | force evaluations | relaxations (capped) |",

@@ -10,13 +10,19 @@ close to the threshold (the shipped table). Run::
 It prints the machine and sizes, one line per point and writes ``grip.md`` (a Markdown
 table, SI units) into DIR (default: the shipped ``results/``). Each point: a 10 x 4 honeycomb
 (l = 0.5 mm, r/l = 0.16), compressed to gamma, one cycle with a round indenter of radius R to
-I_c = min(4 R, 3 l); rod-rod, plate and floor mu = 0.5.
+I_c = min(4 R, 3 l); rod-rod, plate and floor mu = 0.5. A point the pass-through guard stops
+says what its records showed before: at gamma = 0.8 this network's rods would fill more than
+the compressed sample (its struts, r/l = 0.16, are far thicker than a foam's), so they
+overlap by up to their radius and cross: that strain lies beyond the 2D network's full
+density, not within the contact model's reach.
 """
 from __future__ import annotations
 
 import itertools
 from pathlib import Path
 import tempfile
+
+import numpy as np
 
 from spongemem.errors import PassThroughError
 from spongemem.protocol import parse_config, run_config
@@ -48,6 +54,24 @@ def _num(cell: str) -> float:
         return float("nan")
 
 
+def _before_the_stop(run_dir: Path) -> str:
+    """What the records of a run stopped by the pass-through guard show: its largest rod-rod
+    overlap (fraction of r) and plate stress, and the least rod area fraction the compressed
+    sample would have had, had nothing overlapped (rod area over the plate gap times the
+    highest point of its top surface)."""
+    from spongemem.results.rundir import load_run
+    from spongemem.network import honeycomb
+    ser = load_run(run_dir)["series"]
+    g = float(np.max(ser["gamma"]))
+    net = honeycomb(10, 4, l=L, r=0.16 * L, segments=4, perturbation=0.05, seed=1)
+    top = float(np.nanmax(ser["profile"]))
+    area = float(np.sum(2 * net.rod_radius * net.rod_lengths()))
+    phi = area / ((1 - g) * net.width * top)
+    return (f"before: overlap up to {np.nanmax(ser['max_overlap']):.2f} r, sigma_plate up to "
+            f"{np.nanmax(ser['sigma_plate']) / 1e3:.0f} kPa at gamma {g:.2f}, where the rods "
+            f"would fill at least {phi:.2f} of the sample without overlap")
+
+
 def _rows(grid):
     for g, mu, R, sp in grid:
         with tempfile.TemporaryDirectory() as tmp:
@@ -56,7 +80,8 @@ def _rows(grid):
                 cells = [f"{I_c * 1e3:.3f}", f"{fmin * 1e3:.4g}", f"{fmax * 1e3:.4g}",
                          f"{ids * 1e3:.3f}"]
             except PassThroughError as exc:       # a point that fails is reported, not fatal
-                cells = ["-", "-", "-", f"- (stopped: {str(exc).split(' came')[0]})"]
+                cells = ["-", "-", "-", f"- (stopped: {str(exc).split(' came')[0]}; "
+                         f"{_before_the_stop(Path(tmp) / 'run')})"]
         yield [f"{g:.2f}", f"{mu:g}", f"{R * 1e3:.3f}", f"{sp:g}", *cells]
 
 
