@@ -43,6 +43,8 @@ def test_defaults_and_example_parse():
     ({**BASE, "steps": [{"type": "solver", "mode": "fast"}]}, "steps[0].mode:"),
     ({**BASE, "steps": [{"type": "solver", "mode": "quasistatic", "depth_increment": 0}]},
      "steps[0].depth_increment:"),
+    ({**BASE, "steps": [{"type": "solver", "mode": "quasistatic", "plate_increment": -1e-5}]},
+     "steps[0].plate_increment:"),
 ])
 def test_bad_fields_are_named(data, field):
     assert field in _err(data)

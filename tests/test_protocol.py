@@ -151,6 +151,21 @@ def test_solver_step_sets_the_quasistatic_depth_increment(tmp_path):
     assert fine - coarse == 12 and coarse <= 6, (coarse, fine)
 
 
+def test_solver_step_sets_the_quasistatic_plate_increment(tmp_path):
+    """A ``solver`` step's ``plate_increment`` (m) sets the quasi-static plate jump from there
+    on: every jump is relaxed, so a compression takes about the ratio of the increments more
+    relaxations (the default jump is r/2 per plate)."""
+    def relaxations(extra, out):
+        cfg = _cfg([{"type": "solver", "mode": "quasistatic", **extra},
+                    {"type": "compress", "gamma": 0.1}])
+        Runner(cfg, out).run()
+        return int(load_run(out)["attrs"]["step_costs"][1][4])
+    r = _cfg([{"type": "compress", "gamma": 0.1}]).network.r
+    coarse = relaxations({}, tmp_path / "coarse")
+    fine = relaxations({"plate_increment": r / 8}, tmp_path / "fine")
+    assert 3.0 <= fine / coarse <= 5.0 and coarse >= 3, (coarse, fine)
+
+
 def test_erase_compares_with_the_cycles_since_the_last_reset(tmp_path):
     """After a reset the erase check refers to the new reference compression: its cycles are
     the dents to erase, not those of the run before the reset."""

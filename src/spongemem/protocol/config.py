@@ -215,13 +215,15 @@ class SetFriction(_Step):
 
 class SetSolver(_Step):
     """Change how the bodies move from here on (``solver.mode``, ``solver.inertial_number``,
-    ``solver.depth_increment``): for instance rate-mode P2 cycles, then a quasi-static erase
-    check. A ``reset`` keeps it."""
+    ``solver.plate_increment``, ``solver.depth_increment``): for instance rate-mode P2
+    cycles, then a quasi-static erase check. A ``reset`` keeps it."""
 
     type: Literal["solver"]
     mode: Literal["rate", "quasistatic"]
     inertial_number: float | None = Field(None, gt=0, le=0.3)
     depth_increment: Pos | None = Field(None, description="quasistatic: indenter jump per "
+                                        "relaxation from here on, m (default: solver's)")
+    plate_increment: Pos | None = Field(None, description="quasistatic: plate jump per "
                                         "relaxation from here on, m (default: solver's)")
 
 
@@ -408,8 +410,9 @@ type = "release"        # the erase
 
 # [[steps]]             # switch how the bodies move from here on (until the next one)
 # type = "solver"
-# mode = "quasistatic"  # "rate" or "quasistatic"; optional inertial_number and
-#                       # depth_increment (m, quasistatic indenter jump per relaxation)
+# mode = "quasistatic"  # "rate" or "quasistatic"; optional inertial_number,
+#                       # plate_increment and depth_increment (m, quasistatic plate and
+#                       # indenter jumps per relaxation)
 
 [[steps]]
 type = "compress"

@@ -63,6 +63,7 @@ class Runner:
         self.mu = cfg.contact.mu
         self.mode, self.inertial = cfg.solver.mode, cfg.solver.inertial_number
         self.depth_increment = cfg.solver.depth_increment
+        self.plate_increment = cfg.solver.plate_increment
         self.ops = expand(cfg)
         self.progress = progress or (lambda frac, text: None)
         binw = cfg.output.profile_bin or self.l / 4
@@ -200,7 +201,7 @@ class Runner:
             return
         if self.mode == "quasistatic":
             inc = min(spacing, self.depth_increment or self.l / 4) if phase in ("load", "unload") \
-                else (sol.plate_increment or 0.5 * self.r)
+                else (self.plate_increment or 0.5 * self.r)
             n = max(1, math.ceil(dist / inc))
         else:
             n = max(1, math.ceil(dist / spacing))
@@ -467,6 +468,7 @@ class Runner:
             self.mode = op.mode
             self.inertial = op.value or self.inertial
             self.depth_increment = op.increment or self.depth_increment
+            self.plate_increment = op.plate or self.plate_increment
         elif op.kind == "reset":
             self._new_sim()
             self._record(op.step, -1, "idle")

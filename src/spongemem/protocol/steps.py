@@ -36,6 +36,7 @@ class _Op:
     names: tuple = ()
     protocol: str = "indent"
     increment: float | None = None    # solver: quasi-static depth increment (m)
+    plate: float | None = None        # solver: quasi-static plate increment (m)
 
 
 def expand(cfg: C.RunConfig) -> list[_Op]:
@@ -63,7 +64,7 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
                 ops.append(_Op("friction", q, s.mu, flag=s.bodies))
             elif isinstance(s, C.SetSolver):
                 ops.append(_Op("solver", q, s.inertial_number or 0.0, mode=s.mode,
-                               increment=s.depth_increment))
+                               increment=s.depth_increment, plate=s.plate_increment))
             elif isinstance(s, C.Reset):
                 ops.append(_Op("reset", q))
             elif isinstance(s, C.P2):
