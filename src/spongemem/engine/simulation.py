@@ -404,8 +404,11 @@ class Simulation:
         # a list build replaces ptr, j, p and x_build; steps change xi, st and row in place
         return (self.x.copy(), self.acc.copy(), nl.ptr, nl.j, nl.p, nl.x_build, nl.body_build,
                 nl.xi.copy(), nl.st.copy(), nl.row.copy(),
-                [h.copy() for h in (self.hist_pl, self.hst_pl, self.hist_in, self.hst_in,
-                                    self.hist_inn, self.hst_inn)])
+                [h.copy() for h in self._bodies_history()])
+
+    def _bodies_history(self):
+        """The tangential springs and states of the plate, floor and indenter contacts."""
+        return (self.hist_pl, self.hst_pl, self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
 
     def _restore(self, state):
         """Back to a :meth:`_checkpoint` (at rest; bodies must not have moved since)."""
@@ -418,8 +421,7 @@ class Simulation:
         nl.ptr, nl.j, nl.p, nl.x_build, nl.body_build = ptr, j, p, xb, bb
         nl.xi, nl.st, nl.row = xi.copy(), st.copy(), row.copy()
         nl.builds += 1              # the chunks' node ranges follow the list
-        for h, h0 in zip((self.hist_pl, self.hst_pl, self.hist_in, self.hst_in, self.hist_inn,
-                          self.hst_inn), hist):
+        for h, h0 in zip(self._bodies_history(), hist):
             h[:] = h0
         self._evaluate(0.0)
 

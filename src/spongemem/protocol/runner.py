@@ -75,7 +75,7 @@ class Runner:
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
         self.extended = 0      # extra rounds given to relaxations stopped mid-rearrangement
         self.near_tolerance = 0    # capped relaxations within NEAR tolerances
-        self.stalls = [0, 0]   # preconditioned relaxations stalled; restarted from their start
+        self.stalls = self.restarts = 0    # preconditioned relaxations stalled; restarted
         # per config step: wall time (s), force evaluations, relaxations, capped relaxations
         self.costs: dict[int, list] = {}
         self._new_sim()
@@ -132,7 +132,7 @@ class Runner:
         than stopping the run: deep in densification frictional packings can keep a residual
         far above the tolerance."""
         sol, sim = self.cfg.solver, self.sim
-        stalls = (sim.precon_stalls, sim.precon_restarts)
+        stalls, restarts = sim.precon_stalls, sim.precon_restarts
         res = sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         before = math.inf
         for _ in range(self.EXTENSIONS):
@@ -143,8 +143,8 @@ class Runner:
             before = res.residual
             res = sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         self.relaxations += 1
-        self.stalls[0] += sim.precon_stalls - stalls[0]
-        self.stalls[1] += sim.precon_restarts - stalls[1]
+        self.stalls += sim.precon_stalls - stalls
+        self.restarts += sim.precon_restarts - restarts
         if not res.converged:
             self.unconverged += 1
             self.near_tolerance += res.residual <= self.NEAR * res.tolerance
@@ -426,8 +426,8 @@ class Runner:
                                "worst_residual_over_force_scale": self.worst_residual,
                                "extended_relaxations": self.extended,
                                "capped_near_tolerance": self.near_tolerance,
-                               "precon_stalls": self.stalls[0],
-                               "precon_restarts": self.stalls[1],
+                               "precon_stalls": self.stalls,
+                               "precon_restarts": self.restarts,
                                "compression_records": self.compression_records,
                                "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
         return self.writer.summary()

@@ -2,7 +2,6 @@
 observables, the erase checks and the figures."""
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -58,8 +57,7 @@ def _overlap_lines(run) -> list[str]:
     if not ov.size or not np.isfinite(ov).any():
         return []
     k = int(np.nanargmax(ov))
-    names = at.get("phases", [])
-    names = json.loads(names) if isinstance(names, str) else list(names)
+    names = list(at.get("phases", []))
     ph = int(ser["phase"][k]) if "phase" in ser else -1
     where = f"gamma = {float(ser['gamma'][k]):.2f}" + (f", {names[ph]}" if 0 <= ph < len(names)
                                                         else "")

@@ -59,11 +59,12 @@ def _before_the_stop(run_dir: Path) -> str:
     overlap (fraction of r) and plate stress, and the least rod area fraction the compressed
     sample would have had, had nothing overlapped (rod area over the plate gap times the
     highest point of its top surface)."""
+    from spongemem.protocol import build_network
     from spongemem.results.rundir import load_run
-    from spongemem.network import honeycomb
-    ser = load_run(run_dir)["series"]
+    run = load_run(run_dir)
+    ser = run["series"]
     g = float(np.max(ser["gamma"]))
-    net = honeycomb(10, 4, l=L, r=0.16 * L, segments=4, perturbation=0.05, seed=1)
+    net = build_network(parse_config(run["summary"]["config"]))
     top = float(np.nanmax(ser["profile"]))
     area = float(np.sum(2 * net.rod_radius * net.rod_lengths()))
     phi = area / ((1 - g) * net.width * top)
