@@ -190,3 +190,34 @@ def test_friction_claim_needs_a_frictional_dent_and_a_frictionless_spring_back()
     assert _frictionless(run(-0.04, -0.19)).status == "fails"     # no frictional dent
     assert _elastic(run(0.001, 0.0, gamma=0.1)).status == "holds"
     assert _elastic(run(-0.05, 0.0, gamma=0.1)).status == "fails"
+
+
+def test_erase_correlation_leaves_out_records_out_of_equilibrium():
+    """Claim 5 compares two quasi-static loadings point by point: a record whose relaxation
+    stopped short of its tolerance is off the quasi-static curve by up to its residual, and
+    one such record at the deepest point (the demo's erase check: 0.5 mN on 3.9 mN) can turn
+    the correlation of the fluctuations negative. Records with residual > 1 (in tolerances)
+    are left out and counted; without the residual column (older files) all records count."""
+    import numpy as np
+    from spongemem.analysis.claims import _loading_correlation, _Run
+    from spongemem.results.rundir import PHASES
+
+    n = 33
+    d = np.linspace(0.0, 1e-3, n)
+    wiggle = 2e-5 * np.sin(37 * d / 1e-3) * (1 + d / 1e-3)
+    f0 = 3.0 * d + wiggle
+    f1 = f0.copy()
+    f1[-2] += 0.5e-3                        # a capped relaxation near the deepest point
+    res = np.full(2 * n, 0.8)
+    res[2 * n - 2] = 3e4
+    ser = {"depth": np.concatenate([d, d])[:, None],
+           "indenter_force": np.stack([np.zeros(2 * n), np.concatenate([f0, f1])], 1)[:, None],
+           "phase": np.full(2 * n, PHASES.index("load")), "residual": res}
+    cyc = {"index": [0, 1], "first_record": [0, n], "last_record": [n - 1, 2 * n - 1],
+           "indenter": ["a", "a"]}
+    run = {"cycles": cyc, "series": ser, "summary": {"config": {"indenters": [{"name": "a"}]}}}
+    corr, pts, out = _loading_correlation(_Run(run), 0, 1)
+    assert out == 1 and pts >= 30 and corr > 0.95
+    del ser["residual"]
+    corr_all, _, out_all = _loading_correlation(_Run(run), 0, 1)
+    assert out_all == 0 and corr_all < 0.9

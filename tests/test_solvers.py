@@ -191,3 +191,40 @@ def test_implicit_and_explicit_kelvin_voigt_agree():
             trace.append((sim.x[-1, 0] - x0[-1, 0]) / d0)
         out.append(np.array(trace))
     assert np.max(np.abs(out[0] - out[1])) < 0.02
+
+
+def test_fire_after_a_stall_gives_up_only_when_it_chatters():
+    """FIRE after a preconditioned stall runs in windows (``Simulation._fire_watched``): on a
+    relaxation that converges the windows change nothing (same iterations, same bits as one
+    uninterrupted run), and one that cannot get nearer equilibrium (here a tolerance below
+    rounding) is given up after about ``precon.CHATTER_ITER`` iterations, not the budget."""
+    import spongemem.engine.integrate as ig
+    import spongemem.engine.precon as pc
+    net = sm.honeycomb(6, 4, perturbation=0.05, seed=2)
+    sim = Simulation(net, contact=Contact(mu=0.5), floor=Floor(mu=0.5))
+    sim.set_gamma(0.08)
+    sim._static = True
+    sim._evaluate(0.0)
+    start = sim._checkpoint()
+    tol = 1e-4 * sim.force_scale
+    h = sim.dt_static
+    runs = []
+    for watched in (False, True):
+        sim._restore(start)
+        fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
+        if watched:
+            its = sim._fire_watched(50_000, fs, tol)
+        else:
+            its = sum(sim._loop(sim._fire, 50_000, fs, tol))
+        assert sim.last_code == ig.DONE
+        runs.append((its, sim.x.copy()))
+    assert runs[0][0] == runs[1][0] > pc.STALL_ITER
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])
+    assert sim.fire_given_up == 0
+    # down to rounding (the best residual halves in every window on the way), then stuck
+    fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
+    first = sim._fire_watched(50_000, fs, 1e-30)
+    assert sim.last_code == ig.MAXITER and sim.fire_given_up == 1 and first < 50_000
+    its = sim._fire_watched(50_000, fs, 1e-30)
+    assert sim.last_code == ig.MAXITER and sim.fire_given_up == 2
+    assert pc.CHATTER_ITER < its <= pc.CHATTER_ITER + 2 * pc.STALL_ITER

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from scipy.signal import savgol_filter
 
-from spongemem.results.rundir import PHASES, cycle_series
+from spongemem.results.rundir import PHASES, cycle_residual, cycle_series
 
 ELASTIC_MAX, PLASTIC_MIN = 0.2, 0.4
 
@@ -68,10 +68,13 @@ class _Run:
     def protocol(self, name):
         return np.array([str(p) == name for p in self.cyc.get("protocol", [])], bool)
 
-    def branch(self, c, phase):
-        """Depth (m) and F_ind (N) of cycle ``c`` on its load or unload branch."""
+    def branch(self, c, phase, equilibrium=False):
+        """Depth (m) and F_ind (N) of cycle ``c`` on its load or unload branch; with
+        ``equilibrium``, without the records whose relaxation stopped short of its tolerance."""
         d, f, ph = cycle_series(self.run, c)
         ok = (ph == PHASES.index(phase)) & np.isfinite(d) & np.isfinite(f)
+        if equilibrium:
+            ok &= ~(cycle_residual(self.run, c) > 1.0)
         return d[ok], f[ok]
 
 
@@ -126,19 +129,24 @@ def _grip(r: _Run) -> Claim:
 
 
 def _loading_correlation(r: _Run, c0, c1):
-    """Correlation of the fluctuations of F(I) about a smooth trend of two loading branches."""
-    (d0, f0), (d1, f1) = r.branch(c0, "load"), r.branch(c1, "load")
+    """Correlation of the fluctuations of F(I) about a smooth trend of two loading branches,
+    over their records in equilibrium (a quasi-static record whose relaxation stopped short
+    of its tolerance is no point of the quasi-static curve: its force is off by up to the
+    residual; on the demo's erase check such records carried errors of 0.5 mN on 3.5 mN),
+    and the number of grid points."""
+    (d0, f0), (d1, f1) = r.branch(c0, "load", True), r.branch(c1, "load", True)
+    out = sum(r.branch(c, "load")[0].size for c in (c0, c1)) - d0.size - d1.size
     top = min(d0.max(initial=0), d1.max(initial=0))
     n = int(min(np.sum(d0 > 0), np.sum(d1 > 0)))
     if n < 7 or top <= 0:
-        return math.nan, n
+        return math.nan, n, out
     grid = np.linspace(0.0, top, n)
     a, b = (np.interp(grid, *_sorted(d, f)) for d, f in ((d0, f0), (d1, f1)))
     w = max(5, (n // 3) | 1)
     fa, fb = a - savgol_filter(a, w, 2), b - savgol_filter(b, w, 2)
     if np.std(fa) == 0 or np.std(fb) == 0:
-        return math.nan, n
-    return float(np.corrcoef(fa, fb)[0, 1]), n
+        return math.nan, n, out
+    return float(np.corrcoef(fa, fb)[0, 1]), n, out
 
 
 def _sorted(d, f):
@@ -162,8 +170,8 @@ def _erase(r: _Run) -> Claim:
     after = np.nonzero(at & (first >= rec))[0]
     left = float(er["I_d_old_sites"][k])
     dent = float(np.mean(r.col("I_d_surface")[before])) if before.size else math.nan
-    corr, npts = (_loading_correlation(r, before[0], after[0]) if before.size and after.size
-                  else (math.nan, 0))
+    corr, npts, out = (_loading_correlation(r, before[0], after[0])
+                       if before.size and after.size else (math.nan, 0, 0))
     l = r.l
     # (value, limit, sense): each must hold; unmeasured (NaN) ones leave the claim n/a
     checks = [(node, 0.05 * l, 1), (float(er["rms"][k]), 0.1 * l, 1), (left, 0.2 * dent, 1),
@@ -173,8 +181,10 @@ def _erase(r: _Run) -> Claim:
     ok = False if failed else (True if len(measured) == len(checks) else None)
     return Claim(5, "erase", f"node RMS {_f(node / l)} l; surface RMS {_f(er['rms'][k] / l)} l; "
                  f"dent left {_f(100 * left / dent, '{:.0f}')} % of {_f(dent * 1e3)} mm; "
-                 f"fluctuation correlation {_f(corr, '{:.2f}')} ({npts} points)",
-                 "node RMS <= 0.05 l, surface RMS <= 0.1 l, dent left <= 20 %, correlation >= 0.9",
+                 f"fluctuation correlation {_f(corr, '{:.2f}')} ({npts} points"
+                 + (f"; {out} records out of equilibrium left out)" if out else ")"),
+                 "node RMS <= 0.05 l, surface RMS <= 0.1 l, dent left <= 20 %, correlation >= 0.9 "
+                 "(over the records in equilibrium)",
                  _status(ok))
 
 

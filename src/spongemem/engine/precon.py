@@ -47,6 +47,12 @@ STALL_ITER = 500
 STALL_GAIN = 0.5
 # a stall with a residual above this many tolerances hands over to FIRE from the start
 RESTART = 100.0
+# FIRE after a stall (the hand-over and the restart) gives up when it is this many tolerances
+# off equilibrium and its best residual has not halved over the last CHATTER_ITER iterations:
+# it chatters on a crease of the contact energy (a frictionless packing beside a junction,
+# session 14) or in a jammed packing, and 10 k more iterations leave it where it is
+CHATTER = 1000.0
+CHATTER_ITER = 2000
 # a refresh for moved nodes waits this many iterations per unit of fill per degree of freedom
 PAYBACK = 1.0
 # largest move of a node in one iteration, in units of the smallest rod radius

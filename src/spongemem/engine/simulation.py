@@ -82,6 +82,8 @@ class Simulation:
     NODES_PER_CHUNK = 600
     # extra cost of a node whose Verlet row touches, in nodes' (see touched_ranges)
     ROW_WEIGHT = 12.0
+    # default Verlet skin, in mean rod radii (measured below)
+    SKIN = 0.5
 
     def __init__(self, network: Network, *, contact: Contact | None = None,
                  floor: Floor | None | bool = True, plates=True, indenters=(),
@@ -115,6 +117,7 @@ class Simulation:
         self.precon_factorisations = 0
         self.precon_stalls = 0      # preconditioned relaxations that handed over to FIRE
         self.precon_restarts = 0    # ... of them from the state they began in
+        self.fire_given_up = 0      # FIRE runs after a stall given up as chattering
         b = network.thickness
         c = self.contact
         self.cp = np.array([c.stiffness * b, c.tangential, c.damping, c.mu, c.mu_k, c.guard,
@@ -169,10 +172,11 @@ class Simulation:
             self._frange_static = _element_ranges(md, self.chunks)
             self._node_reach = _rod_reach(md)
         self.stats_raw = np.zeros((self.chunks, BODY0 + 2 * (P + K)))
-        self.skin = float(skin) if skin is not None else float(md.seg_r.mean())
+        r_mean = float(md.seg_r.mean())
+        self.skin = float(skin) if skin is not None else self.SKIN * r_mean
         require(self.skin > 0, "skin", f"must be > 0 m, got {self.skin}")
         # pairs closer than contact + mass_skin weigh in the relaxation masses
-        self.mass_skin = 0.2 * self.skin
+        self.mass_skin = 0.2 * r_mean
         self.neighbors = NeighborList(md.seg, md.seg_r, md.seg_rod, md.owner,
                                       np.ascontiguousarray(network.nodes, float),
                                       self.skin, md.seg_E, md.seg_m, self.cp)
@@ -367,11 +371,10 @@ class Simulation:
             if method == "fire":
                 h = self.dt_static
                 fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
-                loop = self._loop(self._fire, int(max_iter) - its, fs, tol)
-                if start is not None:
-                    for done in loop:
-                        its += done
-                    loop = ()
+                if start is None:
+                    loop = self._loop(self._fire, int(max_iter) - its, fs, tol)
+                else:
+                    its += self._fire_watched(int(max_iter) - its, fs, tol)
                     if self.last_code != ig.DONE and \
                             ig.residual(self.f, self.free) > pc.RESTART * tol:
                         # still far from equilibrium: the preconditioned steps led the
@@ -382,7 +385,7 @@ class Simulation:
                         # budget of its own
                         self.precon_restarts += 1
                         self._restore(start)
-                        loop = self._loop(self._fire, int(max_iter), fs, tol)
+                        its += self._fire_watched(int(max_iter), fs, tol)
             elif method == "dr":
                 p = rx.FIRE_DR
                 fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"],
@@ -397,6 +400,26 @@ class Simulation:
             self.v[:] = 0.0
         res = float(ig.residual(self.f, self.free))
         return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
+
+    def _fire_watched(self, n, fs, tol):
+        """FIRE for up to ``n`` iterations in windows of ``precon.STALL_ITER``, given up (code
+        MAXITER) once it chatters far from equilibrium (see ``precon.CHATTER``); returns the
+        iterations done. The windows do not change the path: ``fs`` carries FIRE's state."""
+        its, best, hist = 0, math.inf, []
+        while its < n:
+            for done in self._loop(self._fire, min(pc.STALL_ITER, n - its), fs, tol):
+                its += done
+            if self.last_code == ig.DONE:
+                break
+            res = ig.residual(self.f, self.free)
+            best = min(best, res)
+            hist.append(best)
+            back = pc.CHATTER_ITER // pc.STALL_ITER
+            if res > pc.CHATTER * tol and len(hist) > back and best > 0.5 * hist[-1 - back]:
+                self.last_code = ig.MAXITER
+                self.fire_given_up += 1
+                break
+        return its
 
     def _checkpoint(self):
         """The positions, contact histories and energy accounts, for :meth:`_restore`."""

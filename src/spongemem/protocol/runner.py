@@ -76,6 +76,8 @@ class Runner:
         self.extended = 0      # extra rounds given to relaxations stopped mid-rearrangement
         self.near_tolerance = 0    # capped relaxations within NEAR tolerances
         self.stalls = self.restarts = 0    # preconditioned relaxations stalled; restarted
+        self.given_up = 0      # FIRE runs after a stall given up as chattering
+        self.last_residual = math.nan   # of the relaxation since the last record, / tolerance
         # per config step: wall time (s), force evaluations, relaxations, capped relaxations
         self.costs: dict[int, list] = {}
         self._new_sim()
@@ -132,7 +134,7 @@ class Runner:
         than stopping the run: deep in densification frictional packings can keep a residual
         far above the tolerance."""
         sol, sim = self.cfg.solver, self.sim
-        stalls, restarts = sim.precon_stalls, sim.precon_restarts
+        stalls, restarts, given_up = sim.precon_stalls, sim.precon_restarts, sim.fire_given_up
         res = sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         before = math.inf
         for _ in range(self.EXTENSIONS):
@@ -143,8 +145,10 @@ class Runner:
             before = res.residual
             res = sim.relax(rtol, max_iter=sol.max_iter, method=sol.relax)
         self.relaxations += 1
+        self.last_residual = res.residual / res.tolerance
         self.stalls += sim.precon_stalls - stalls
         self.restarts += sim.precon_restarts - restarts
+        self.given_up += sim.fire_given_up - given_up
         if not res.converged:
             self.unconverged += 1
             self.near_tolerance += res.residual <= self.NEAR * res.tolerance
@@ -179,7 +183,9 @@ class Runner:
             "indenter_force": np.array([i.force for i in s.indenters]),
             "energy": np.array([e[k] for k in ENERGIES]),
             "contacts": np.array([cs["contacts"], cs["sticking"], cs["sliding"]]),
-            "max_overlap": cs["max_overlap"], "profile": self.profile()})
+            "max_overlap": cs["max_overlap"], "residual": self.last_residual,
+            "profile": self.profile()})
+        self.last_residual = math.nan
         return sig
 
     def _snapshot(self, label):
@@ -428,6 +434,7 @@ class Runner:
                                "capped_near_tolerance": self.near_tolerance,
                                "precon_stalls": self.stalls,
                                "precon_restarts": self.restarts,
+                               "fire_given_up": self.given_up,
                                "compression_records": self.compression_records,
                                "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
         return self.writer.summary()

@@ -116,7 +116,9 @@ def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
         if "precon_stalls" in at:
             lines.append(f"- {at['precon_stalls']} preconditioned relaxations stalled and handed "
                          f"over to FIRE, {at['precon_restarts']} of them far from equilibrium and "
-                         "so from the state they began in")
+                         "so from the state they began in" +
+                         (f"; {at['fire_given_up']} FIRE runs after a stall given up as chattering "
+                          "far from equilibrium" if "fire_given_up" in at else ""))
     if at.get("step_costs"):
         lines += ["", "Where the time went (wall time of this run, force evaluations):", "",
                   "| step | type | wall (s) | force evaluations | relaxations (capped) |",

@@ -44,6 +44,9 @@ def series_columns(K: int, B: int) -> dict:
         "energy": c((len(ENERGIES),), ("record", "energy"), "J", "energies of the layer"),
         "contacts": c((3,), ("record", "contact_kind"), "", "rod-rod contacts", "i8"),
         "max_overlap": c((), ("record",), "1", "largest contact overlap / r"),
+        "residual": c((), ("record",), "1", "largest free nodal force over the tolerance of "
+                      "the relaxation before the record (<= 1: in equilibrium; NaN: none, "
+                      "moving at a rate, or measured)"),
         "profile": c((B,), ("record", "x"), "m", "top-surface height h(x)"),
     }
 
@@ -129,7 +132,7 @@ def indenter_series(time, gamma, cycle, phase, depth, force, z, K: int = 1, *, s
             "depth": col(depth),
             "indenter_force": np.stack([np.full(n, tangential), force], 1)[:, None, :].repeat(K, 1),
             "energy": np.full((n, len(ENERGIES)), np.nan), "contacts": np.full((n, 3), -1),
-            "max_overlap": nan, "profile": nan[:, None]}
+            "max_overlap": nan, "residual": nan, "profile": nan[:, None]}
 
 
 def indenter_cycle(**known) -> dict:
@@ -236,12 +239,21 @@ class RunWriter:
 
 def cycle_series(run, c):
     """Depth (m), F_ind (N) and phase index of the records of cycle ``c`` of a loaded run, for
-    the cycle's own indenter."""
+    the cycle's own indenter. See :func:`cycle_residual` for whether each is an equilibrium."""
     ser, cyc = run["series"], run["cycles"]
     a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
     names = [i["name"] for i in run["summary"]["config"]["indenters"]]
     k = names.index(cyc["indenter"][c])
     return ser["depth"][a:b, k], ser["indenter_force"][a:b, k, 1], np.asarray(ser["phase"][a:b])
+
+
+def cycle_residual(run, c):
+    """Relaxation residual over tolerance of the records of cycle ``c`` (NaN where none was
+    recorded: rate runs, measurements, files written before the column existed)."""
+    cyc = run["cycles"]
+    a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
+    res = run["series"].get("residual")
+    return np.asarray(res[a:b], float) if res is not None else np.full(b - a, np.nan)
 
 
 def _optional_group(h5, name) -> dict:
