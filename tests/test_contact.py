@@ -218,7 +218,9 @@ def test_contact_uniform_along_a_rod(junction, overlap):
 
 def test_rest_clearance_bounds_the_cut_clearance():
     """The row skip's clearance of a pair with a cut contact distance is a lower bound of
-    min_t |x_n - s(t)| - rest d0(t) over the segment, and within L / REST_SAMPLES of it."""
+    min_t |x_n - s(t)| - rest d0(S(t)) over the segment (S = contact.end_flat, the material
+    point the contact distance takes), and within L / REST_SAMPLES of it."""
+    from spongemem.engine.geometry import END_WINDOW, end_flat
     from spongemem.engine.neighbors import REST_SAMPLES, _rest_clearance
     rng = np.random.default_rng(3)
     t = np.linspace(0.0, 1.0, 4001)
@@ -227,9 +229,9 @@ def test_rest_clearance_bounds_the_cut_clearance():
         x = x0 + 0.3 * rng.normal(size=(3, 2))
         rest = rng.uniform(0.2, 0.9)
         s = x[1] + t[:, None] * (x[2] - x[1])
-        s0 = x0[1] + t[:, None] * (x0[2] - x0[1])
+        s0 = x0[1] + np.array([end_flat(v)[0] for v in t])[:, None] * (x0[2] - x0[1])
         h = np.linalg.norm(x[0] - s, axis=1) - rest * np.linalg.norm(x0[0] - s0, axis=1)
-        L = np.linalg.norm(x[2] - x[1]) + rest * np.linalg.norm(x0[2] - x0[1])
+        L = np.linalg.norm(x[2] - x[1]) + rest * np.linalg.norm(x0[2] - x0[1]) / (1 - END_WINDOW)
         g = _rest_clearance(x, x0, 0, 1, 2, rest)
         assert g <= h.min() + 1e-12
         assert g >= h.min() - L / REST_SAMPLES

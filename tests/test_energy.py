@@ -199,7 +199,11 @@ def test_the_cut_probe_has_one_cut_pair(turn_deg):
             if lo < 2 * R * (1 - 1e-12):
                 cut.append((n, j))
     assert cut == [(3, 0)], cut
-    assert rest_distance(x0, 3, 0, 1, 0.4, 2 * R, rest)[0] == pytest.approx(rest * 1.5 * R)
+    # (at the material point S(t) = 0.4, see geometry.end_flat: t = 0.41)
+    from spongemem.engine.geometry import END_WINDOW, end_flat
+    t04 = END_WINDOW + (1 - END_WINDOW) * (0.4 - 0.5 * END_WINDOW / (1 - END_WINDOW))
+    assert end_flat(t04)[0] == pytest.approx(0.4)
+    assert rest_distance(x0, 3, 0, 1, t04, 2 * R, rest)[0] == pytest.approx(rest * 1.5 * R)
 
 
 def _junction_probe(angles):
@@ -317,3 +321,31 @@ def test_only_marked_pairs_can_have_a_cut_distance():
         else:
             marked += 1
     assert 0 < marked < len(nl.j), (marked, len(nl.j))
+
+
+def test_cut_contact_force_is_continuous_where_the_closest_point_reaches_a_joint():
+    """Contact distances cut by the rest rule vary along a segment; the material point of
+    parameter t is taken at S(t) with zero slope at the ends (geometry.end_flat), so where a
+    tip in the crook of a bend moves its closest point on the first flank past the joint
+    (interior on both flanks on one side, on the second only on the other) the contact
+    force has no jump. With S(t) = t the force jumped there by 10 % of its largest value
+    (160 x the change per step elsewhere on the path), the energy only kinked, and
+    frictionless relaxations beside junctions chattered at 1e5 tolerances (the demo's
+    control, session 14). The tip's pristine position is 2.1 r from the joint, so with
+    rest_fraction = 0.5 both flanks' distances are cut there."""
+    R = 5e-5
+    sim, R, h, _ = _bent_rod_probe(np.radians(30), tip0=[-1.5 * R, -1.5 * R],
+                                   tail0=[-1.5 * R, -4.0 * R], rest=0.5)
+    xs = np.linspace(-0.1 * R, 0.1 * R, 401)
+    F = []
+    for x in xs:
+        sim.x[3] = [x, 0.5 * R]
+        sim.x[4] = [x - 1.0 * R, -1.8 * R]
+        sim.xp[:] = sim.x
+        sim.neighbors.build(sim.x)
+        sim._evaluate(0.0)
+        F.append(sim.f.copy())
+    F = np.array(F)
+    step = np.abs(np.diff(F, axis=0)).max(axis=(1, 2))
+    assert np.abs(F).max() > 1e-2                       # in contact with both flanks
+    assert step.max() < 2.0 * np.median(step)

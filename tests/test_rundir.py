@@ -39,7 +39,7 @@ def test_writer_round_trip(tmp_path):
            "plate_force": np.ones((2, 2)), "sigma_plate": 1.0,
            "indenter_position": np.zeros((1, 2)), "depth": np.array([np.nan]),
            "indenter_force": np.zeros((1, 2)), "energy": np.zeros(9), "contacts": np.zeros(3),
-           "max_overlap": 0.0, "profile": np.zeros(5)}
+           "max_overlap": 0.0, "residual": 0.5, "profile": np.zeros(5)}
     w.record(row)
     w.record({**row, "time": 1.0})
     w.close()

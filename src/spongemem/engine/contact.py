@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from spongemem.engine.cone import pair_weight
-from spongemem.engine.geometry import (point_rect, point_seg_offset, point_seg_param,
+from spongemem.engine.geometry import (end_flat, point_rect, point_seg_offset, point_seg_param,
                                        point_seg_within)
 from spongemem.engine.jit import kernel
 from spongemem.engine.neighbors import NB_D2, NB_DC, NB_GAP, NB_GN, NB_GT, NB_KN
@@ -48,9 +48,18 @@ def rest_distance(x0, n, c, d, t, cap, rest):
     ``rest`` of their pristine distance, a backstop against passing through each other, and
     the network starts stress-free. A function of the two material points only: continuous
     along a rod and the same seen from either rod, so the contact energy has no jumps where a
-    contact moves between segments or is handed between nodes."""
+    contact moves between segments or is handed between nodes.
+
+    The material point of parameter t is taken at S(t) (:func:`end_flat`), which equals t up
+    to 5 % of the segment and has zero slope at both ends: a contact whose closest point
+    reaches a segment's end then meets the end node's contact with zero slope of the contact
+    distance, so the energy is C1 where the contact passes between a segment and its node
+    (with t itself a node in the crook beside a junction felt a force jump of 2.9 mN, 40 %
+    of its contact force, where its closest point reached the corner, and frictionless
+    relaxations chattered there, session 14)."""
+    s, ds = end_flat(t)
     bx, by = x0[d, 0] - x0[c, 0], x0[d, 1] - x0[c, 1]
-    ax, ay = x0[n, 0] - x0[c, 0] - t * bx, x0[n, 1] - x0[c, 1] - t * by
+    ax, ay = x0[n, 0] - x0[c, 0] - s * bx, x0[n, 1] - x0[c, 1] - s * by
     d0 = math.sqrt(ax * ax + ay * ay)
     w = 0.1 * cap
     if rest * d0 >= cap + w:
@@ -58,7 +67,7 @@ def rest_distance(x0, n, c, d, t, cap, rest):
     if d0 == 0.0:
         return 0.0, 0.0
     dc, _, sb = _smin(cap, rest * d0, w)
-    return dc, -sb * rest * (ax * bx + ay * by) / d0
+    return dc, -sb * rest * (ax * bx + ay * by) / d0 * ds
 
 
 @kernel(inline="always")

@@ -60,3 +60,21 @@ def point_rect(px, py, x0, y0, x1, y1):
     qx = x0 if px < x0 else (x1 if px > x1 else px)
     qy = y0 if py < y0 else (y1 if py > y1 else py)
     return qx, qy
+
+
+# width (fraction of a segment) of the ends where end_flat bends t to zero slope
+END_WINDOW = 0.1
+
+
+@kernel(inline="always")
+def end_flat(t):
+    """S(t) and dS/dt on [0, 1]: S(0) = 0, S(1) = 1, zero slope at both ends, quadratic within
+    END_WINDOW of them and straight between (slope 1 / (1 - END_WINDOW)), C1; |S - t| <= 0.05."""
+    e = END_WINDOW
+    k = 1.0 / (1.0 - e)
+    if t < e:
+        return 0.5 * k * t * t / e, k * t / e
+    if t > 1.0 - e:
+        u = 1.0 - t
+        return 1.0 - 0.5 * k * u * u / e, k * u / e
+    return 0.5 * k * e + k * (t - e), k

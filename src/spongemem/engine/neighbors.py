@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import prange
 
-from spongemem.engine.geometry import point_seg_offset
+from spongemem.engine.geometry import END_WINDOW, end_flat, point_seg_offset
 from spongemem.engine.jit import kernel
 
 # columns of the per-entry constants; NB_DC holds the sum of the radii, negative for pairs
@@ -158,12 +158,14 @@ def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
 
 @kernel(inline="always")
 def _rest_clearance(x, x0, n, c, d, rest):
-    """A lower bound (m) over t in [0, 1] of |x_n - s(t)| - rest d0(t), with s(t) the point at t
-    of segment c-d and d0(t) its pristine distance to n: the clearance of a pair whose contact
-    distance is cut by the pristine one (it is at most rest d0(t), see
-    :func:`~spongemem.engine.contact.rest_distance`). Both terms are norms of affine functions
-    of t, so their difference changes at most by L = |d - c| + rest |d0 - c0| per unit t;
-    sampled at REST_SAMPLES + 1 points, the minimum is the least sample less L / (2 samples)."""
+    """A lower bound (m) over t in [0, 1] of |x_n - s(t)| - rest d0(S(t)), with s(t) the point at
+    t of segment c-d, d0 the pristine distance to n and S the material point's parameter
+    (:func:`~spongemem.engine.contact.end_flat`): the clearance of a pair whose contact
+    distance is cut by the pristine one (it is at most rest d0(S(t)), see
+    :func:`~spongemem.engine.contact.rest_distance`). The first term changes by at most
+    |d - c| per unit t, the second by at most rest |d0 - c0| / (1 - END_WINDOW) (the largest
+    slope of S), so their difference by L; sampled at REST_SAMPLES + 1 points, the minimum is
+    the least sample less L / (2 samples)."""
     ux, uy = x[n, 0] - x[c, 0], x[n, 1] - x[c, 1]
     wx, wy = x[d, 0] - x[c, 0], x[d, 1] - x[c, 1]
     ax, ay = x0[n, 0] - x0[c, 0], x0[n, 1] - x0[c, 1]
@@ -171,10 +173,11 @@ def _rest_clearance(x, x0, n, c, d, rest):
     g = np.inf
     for k in range(REST_SAMPLES + 1):
         t = k / REST_SAMPLES
+        sm = end_flat(t)[0]
         h = math.sqrt((ux - t * wx) ** 2 + (uy - t * wy) ** 2) \
-            - rest * math.sqrt((ax - t * bx) ** 2 + (ay - t * by) ** 2)
+            - rest * math.sqrt((ax - sm * bx) ** 2 + (ay - sm * by) ** 2)
         g = min(g, h)
-    L = math.sqrt(wx * wx + wy * wy) + rest * math.sqrt(bx * bx + by * by)
+    L = math.sqrt(wx * wx + wy * wy) + rest * math.sqrt(bx * bx + by * by) / (1.0 - END_WINDOW)
     return g - L / (2.0 * REST_SAMPLES)
 
 
