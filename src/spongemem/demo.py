@@ -101,8 +101,8 @@ MOTION_NOTE = """\
 
 The demo's cycles run at a constant rate, inertial number I_n = 0.05: plates and punch move
 at I_n l / T_b, mass-proportional damping 1/T_b takes out the ringing, and a relaxation ends
-every move. Its erase check runs quasi-statically (plate jumps of r, depth jumps of l/8, each
-relaxed to equilibrium), switched by `solver` steps. `python -m spongemem.studies.motion` runs
+every move. Its erase check runs quasi-statically (plate jumps of r, depth jumps of l/16,
+each relaxed to equilibrium), switched by `solver` steps. `python -m spongemem.studies.motion` runs
 the same steps both ways on the demo network (table below). What it and the runs behind this
 change showed:
 
@@ -113,10 +113,11 @@ change showed:
   one as deep as its deepest rate one (here the erase check's).
 - **Re-compression after a release.** After a release the network is back within 5e-4 to
   3e-3 l of the pristine one. In the motion study the re-compressed surface matches the
-  first compression's within 0.004 l (RMS) at I_n = 0.05, 0.005 l quasi-statically and
-  0.003 l with a rate compression and quasi-static indentation, and the fluctuations of the
-  fresh loading curve correlate with the first by 1.00, -0.40 and 1.00 (0.99, 0.89, 1.00
-  in session 12, before the restarts of stalled relaxations, see below). Before the contact
+  first compression's within 0.002 l (RMS) at I_n = 0.05, 0.006 l quasi-statically and
+  0.006 l with a rate compression and quasi-static indentation, and the fluctuations of the
+  fresh loading curve correlate with the first by 1.00, 0.99 and 1.00 (session 14; 1.00,
+  -0.40, 1.00 in session 13, when capped relaxations still sat on the crease described
+  below; 0.99, 0.89, 1.00 in session 12). Before the contact
   distances followed the material points (session 8) the rate re-compression was chaotic
   (0.10-0.11 l, correlation 0.27), so the demo's erase check runs quasi-statically, with the
   punch in jumps of l/16 (session 12): at the l/8 of the recording two loadings of the same
@@ -127,14 +128,15 @@ change showed:
   0.72, 0.92 and 0.04 from l/8 to l/128; at l/128 the two curves agree within 0.2 % up to
   0.9 I_c and part at one slip near the end, which the trend over a third of the range
   spreads over the whole residual. Over seeds 1-3 the demo's surface matches within
-  0.003, 0.25 and 0.012 l (seed 2 re-buckled into another pattern) and the fluctuations
-  correlate by 0.97, 0.99 and 1.00 (seeds table below; 0.96, 0.99, 0.47 in session 12).
+  0.007, 0.24 and 0.075 l (seed 2 re-buckled into another pattern) and the fluctuations
+  correlate by 0.99, 0.99 and 0.96 (seeds table below; 0.97, 0.99, 1.00 in session 13,
+  0.96, 0.99, 0.47 in session 12).
 - **In 2D the grip needs a rate-compressed sample, and not every one gives it.** The flat
-  punch's return force went negative only on samples compressed at the rate: -0.74, 0 and
-  0 mN in the demo over seeds 1-3 (-0.72, 0, 0 in session 11), -0.73 mN in the motion study
-  at the rate and -1.47 mN there with the same rate-compressed sample indented
-  quasi-statically (-1.63 in session 12, -1.61 in session 11, -1.64 in session 10, -1.59
-  in session 9, 0 in session 8);
+  punch's return force went negative only on samples compressed at the rate: -0.72, 0 and
+  0 mN in the demo over seeds 1-3 (-0.74, 0, 0 in session 13), -0.72 mN in the motion study
+  at the rate and -1.60 mN there with the same rate-compressed sample indented
+  quasi-statically (-1.47 in session 13, -1.63 in session 12, -1.61 in session 11, -1.64
+  in session 10, -1.59 in session 9, 0 in session 8);
   the quasi-static sample gave 0. The grip, and most of the stiffness of the plastic loops,
   belong to the packing that a rate compression leaves. Presumably the drag of the moving
   sample compacts it from the plates inward; this was not tested. A quasi-static 2D sample
@@ -148,51 +150,50 @@ change showed:
   of two nodes counted several times and held the packing apart more stiffly). That strain
   is beyond this network's full density: the rods would fill at least 1.30 of the sample
   compressed to 0.8 without overlap (r/l = 0.16 struts fill 0.37 of the pristine sample,
-  which rises by only 30 %), so the compression alone drives overlaps to 1.07 r and the
+  which rises by only 30 %), so the compression alone drives overlaps to 1.11 r and the
   plate stress to 2.3 MPa (10 kPa at 0.6) before the punch comes down; the grip study
   table says so for each point. The demo's plastic state, 0.6, lies below it (largest
   overlap there 13-16 % of r, under the punch; the report's solver section gives it).
-- **Dents and friction.** Quasi-statically I_d/I_c = 0.075, 0.170, 0.186 (P2 to 2, 2.5 and
-  3 l; 0.129, 0.128, 0.156 in session 12), and 0.017, 0.034 with rod-rod mu = 0 (claim 3
-  misses 0.03 at 3 l). At the rate:
-  0.325, 0.367, 0.321, and 0.007, 0.002. Single runs of this buckled packing scatter by
+- **Dents and friction.** Quasi-statically I_d/I_c = 0.131, 0.129, 0.157 (P2 to 2, 2.5 and
+  3 l; 0.075, 0.170, 0.186 in session 13, 0.129, 0.128, 0.156 in session 12), and 0.017,
+  0.035 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
+  0.323, 0.362, 0.322, and 0.007, 0.002. Single runs of this buckled packing scatter by
   about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
   alone give 0.3-1.4 (with errors of 0.9-2.3) over their factor 1.5 in I_c (motion study).
   The dissipation study (table below, P1 to 1, 1.5, 2 and 3 l over seeds 1-3) separates the
-  motions: at the rate alpha = 2.44, 2.46, 2.33, at or just above the top of the paper's
-  1.6-2.4 (2.46, 2.47, 2.33 in session 11, 2.44, 2.46, 2.33 in session 10, 2.47, 2.47, 2.33
+  motions: at the rate alpha = 2.44, 2.47, 2.35, at or just above the top of the paper's
+  1.6-2.4 (2.44, 2.46, 2.33 in session 13, 2.46, 2.47, 2.33 in session 11, 2.44, 2.46, 2.33 in session 10, 2.47, 2.47, 2.33
   in session 9; 2.07, 1.96, 1.95 before the session-8 contact distances), quasi-statically
-  3.79, 3.15, 1.66 (3.85, 3.22, 1.69 in session 12). Quasi-static loops to 1 l are nearly
-  closed on seeds 1 and 2 (29 and 87 nJ against 515 and 406 nJ at the rate, I_d/I_c <=
+  3.85, 3.24, 1.67 (3.79, 3.15, 1.66 in session 13). Quasi-static loops to 1 l are nearly
+  closed on seeds 1 and 2 (29 and 88 nJ against 516 and 407 nJ at the rate, I_d/I_c <=
   0.07): that packing answers a shallow punch elastically and yields from about 2 l, so over
-  1-3 l its exponent measures the onset of yield; on seed 3 it yields from the start (589 nJ,
-  I_d/I_c = 0.41) and the exponent is 1.66. At the rate the same onset shows in I_d/I_c
+  1-3 l its exponent measures the onset of yield; on seed 3 it yields from the start (586 nJ,
+  I_d/I_c = 0.39) and the exponent is 1.66. At the rate the same onset shows in I_d/I_c
   (0.06-0.07 to 1.5 l, 0.33-0.37 from 2 l on seed 1) and in the local exponents between
   successive depths (2.3, 2.7, 2.3 on seed 1). The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
   l was not tested (the demo's sample is 7.5 l high).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
-  4 and 8 % quasi-statically on seeds 2 and 3 (within 4-10 % on all three in sessions 11
-  and 12), and on none at I_n = 0.05 (join errors 6, 15, 31 %; on seed 1 the reload rises
-  above the envelope before). Quasi-statically on seed 1 (session 13) the first reload
-  stays below the envelope and reaches it only past I_c^(n-1): 3.4 mN there against the
-  envelope's 5.0 mN, which cycle 1's loading reached in its last jump (from 3.5 mN), a
-  31 % join error at a depth where the envelope itself rises by 40 % in one increment.
-  Over the nine realizations of this study so far (the engine's rounding changed five
-  times, the contact distances once, the counting of junction and node-node touches once,
-  the restart of stalled relaxations once) that is twenty-four of twenty-seven
-  quasi-statically and two of twenty-seven at the rate. The envelope is steep there
+  7, 4 and 10 % quasi-statically, so claim 9 holds on all three (session 14; within 4-10 %
+  on all three in sessions 11 and 12), and on none at I_n = 0.05 (join errors 10, 22, 24 %;
+  on seeds 1 and 2 the reload rises above the envelope before). In session 13 the first
+  quasi-static reload of seed 1 stayed below the envelope and reached it only past
+  I_c^(n-1) (a 31 % join error where the envelope rises by 40 % in one increment); the
+  relaxations of that run converge since the crease fix. Over the ten realizations of this
+  study so far (the engine's rounding changed six times, the contact distances twice, the
+  counting of junction and node-node touches once, the restart of stalled relaxations once)
+  that is twenty-seven of thirty quasi-statically and two of thirty at the rate. The envelope is steep there
   (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
   l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
   packing shifted by that much (not
   examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold there in the
-  motion study, a quasi-static plastic P2 loses claims 3 and 4, and since session 13 claim 2
-  (I_d/I_c = 0.075 at 2 l), and costs about 50 s more,
-  beyond the demo's 2 minutes), so its claim 9 row is a rate result. Quasi-statically the
+  motion study; a quasi-static plastic P2 keeps claims 2, 5 and 9 but loses 3, whose
+  frictionless dent at 3 l is 0.035 I_c, and 4, with no grip, and costs about 50 s more),
+  so its claim 9 row is a rate result. Quasi-statically the
   surface after the deepest cycle can also end above the reference (seed 2: I_d/I_c = -0.17
   after the P1 indentation to 3 l of session 10's dissipation study; -0.16 after the P2 to
   3 l of the return-point studies of sessions 8, 11 and 12, 0.28 in session 10's), as if the
@@ -202,24 +203,24 @@ change showed:
 
 The demo config with network seed 1 (the default), 2 and 3, one run each, is the seeds
 study (`python -m spongemem.studies.seeds`, table below: every claim of every run with what
-was measured; the same runs as `spongemem demo --seed N`). In session 13 claims 1, 2 and 8
-held on all three seeds, claim 5 on two, claims 3, 4 and 6 on one each, claims 7 and 9 on
-none (in sessions 11 and 12 claim 5 on one):
+was measured; the same runs as `spongemem demo --seed N`). In session 14, as in session 13, claims
+1, 2 and 8 held on all three seeds, claim 5 on two, claims 3, 4 and 6 on one each, claims 7
+and 9 on none (in sessions 11 and 12 claim 5 on one):
 
-- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0005-0.0026 l) and its
-  dent test (0-7 % left), its surface test on seeds 1 and 3 (0.003 and 0.012 l; seed 2's
-  re-compression buckled into another pattern, 0.25 l), and its fluctuation correlation on
-  all three (0.97, 0.99, 1.00; 0.96, 0.99, 0.47 in session 12, 0.06, 0.99, 0.41 in session
-  11 with the punch in jumps of l/8, see above): the same packing, within 0.002 l, need not
+- **Claim 5 (erase)** passes its node test on all three (node RMS 0.0006-0.0025 l) and its
+  dent test (1 % left at most), its surface test on seeds 1 and 3 (0.007 and 0.075 l; seed
+  2's re-compression buckled into another pattern, 0.24 l), and its fluctuation correlation
+  on all three (0.99, 0.99, 0.96; 0.97, 0.99, 1.00 in session 13, 0.96, 0.99, 0.47 in
+  session 12, 0.06, 0.99, 0.41 in session 11 with the punch in jumps of l/8, see above): the same packing, within 0.002 l, need not
   repeat which contacts stick and slip near the end of the loading, and one late slip
   moves the correlation across the 0.9 of the criterion, so that claim is a realization on
   the edge (seed 3's rose from 0.47 to 1.00 when the stalled relaxations of its loadings
   began to restart, session 13).
-- **Claim 6**: alpha = 2.43, 2.51, 2.29 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.03-0.11
+- **Claim 6**: alpha = 2.43, 2.51, 2.30 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.03-0.11
   above the paper's 1.6-2.4 (the dissipation study below has four depths per seed).
 - **Claim 7** fails on all three for want of free surface (1.6-1.9 D beside the punch
   against the 5 D asked for). The plastic D is below the elastic one by more than their
-  errors on seed 2 (0.22 +- 0.04 against 0.32 +- 0.03 mm), within them on seed 3; on seed
+  errors on seed 2 (0.21 +- 0.04 against 0.32 +- 0.03 mm), within them on seed 3; on seed
   1 (0.17 against 0.31 +- 0.03 mm) one erase-check profile leaves its D unconstrained, which
   the claim counts as no evidence (its error enters the mean's). The localisation study
   below measures D on a wide sample.
@@ -234,8 +235,8 @@ none (in sessions 11 and 12 claim 5 on one):
   narrow sample, plates 1.5 l from the punch's edges, a dent can be held by the friction at
   the plates through an otherwise frictionless network. The paper's block model has only
   rod-rod friction.
-- **Claim 9** fails on all three at the rate (join errors 4, 14 and 32 %, seed 1's reload
-  above the envelope before; see above).
+- **Claim 9** fails on all three at the rate (join errors 10, 22 and 24 %, seed 1's and 2's
+  reloads above the envelope before; see above); quasi-statically it holds on all three.
 
 **Rounding and the contact distances.** From session 6 to 10 networks of 400 nodes or more
 stepped in two work chunks on two threads (then 1.4x faster for the demo), and since session 7 the preconditioner is assembled in numba and capped
@@ -260,8 +261,10 @@ that compiled the kernels and every later one that loaded them from numba's cach
 other last bits, so a config's first run differed from its repeats; they now agree bit for
 bit, `tests/test_energy.py`), and the erase check's punch moves in jumps of l/16 instead of
 l/8. Session 13 restarted stalled relaxations that had left the packing far from
-equilibrium (below). Every number and study table in this report was re-measured after that
-(session 13).
+equilibrium, and session 14 smoothed the cut contact distances at the segment ends and
+halved the Verlet skin (both below; the skin changes the rows, hence the order of some
+sums). The study tables below were re-measured after that (session 14); numbers in this
+text marked with an earlier session are from then.
 
 **Capped relaxations.** Before session 8 the frictionless control run alone (seed 1: rod-rod
 mu = 0, compress to 0.6, P2 to 2 and 3 l) had 11 of its 14 relaxation rounds capped (111 k
@@ -277,7 +280,8 @@ the same loops round the nodes that carry the capped residuals pick up at most 5
 (|F| x radius is 1-3e-7 J there). After session 8 the control
 alone capped 4 of 13 rounds (41 k evaluations); the whole demo capped 4 of 230
 relaxations on seed 1 in sessions 8 and 9 (13 before), 2 and 3 on seeds 2 and 3 (3 and 3
-in session 9); since the finer erase-check jumps of session 12, 6 of 290 (below). What still holds those back was not traced; the plates
+in session 9); since the finer erase-check jumps of session 12, 6 of 290, and none since the crease fix
+of session 14 (below). What still holds those back was not traced; the plates
 and floor keep their friction in the control. With `rest_fraction` = 0.9 the fused material
 of the junctions repelled once compressed by a tenth, a second, stiff junction spring:
 the demo (seed 1, before the preconditioner fix of session 8) capped 23 relaxations and
@@ -300,16 +304,38 @@ those three, but made the re-compression follow another path than the first comp
 (surface RMS 0.03-0.06 l against 0.003 l, fluctuation correlation 0.23-0.67): a stall, and
 with it the relaxation method, then depends on the last bits of the state.
 
+**A crease in the contact energy (session 14).** What held most of those back was found in
+the frictionless control: its capped relaxations (1e5 tolerances after 20 k evaluations)
+sat on a rod stub beside a junction, whose tip lay in the crook of the next rod. Its
+contact energy was continuous but its force jumped by 2.9 mN (40 % of the tip's contact
+force) where the tip's closest point passed the corner of that rod: the contact distance
+there is cut by the rest rule and followed the material point at the closest point's
+parameter t, whose slope along the segment does not vanish at its end, while the corner
+node's distance has none. FIRE sat on the crease with its step at the minimum. The
+material point is now taken at S(t), equal to t to within 5 % of the segment with zero
+slope at both ends (`geometry.end_flat`, tested: the force along a path through such a
+transition jumped by 10 % before). The demo now caps none of its 290 relaxations (6
+before), 9 preconditioned ones stall (20) and none restarts (11); the erase check's
+loadings take 8.7 k force evaluations each (31-67 k), and the whole demo runs in 91 s
+(115-138 s). Two more changes of that session: FIRE after a stall gives up when it is 1000
+tolerances off equilibrium and has not halved its residual in 2000 iterations
+(`precon.CHATTER`; none did in the demo since the fix), and the Verlet skin is half a rod
+radius (`Simulation.SKIN`; a radius before), which cuts the demo's list rows per node from
+6.9 to 4.2 and its compressed step from 87 to 66 us. Every record also carries its
+relaxation residual, and claim 5 compares the two loadings over the records in
+equilibrium (all 33 of seed 1's since the fix; before it, 3 capped records at the deepest
+point, off by 0.5 mN on 3.9 mN, turned the fluctuation correlation from 0.99 to -0.21).
+
 ### Localisation (claim 7)
 
 On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the demo's punch
 and motion, 3 seeds):
 - **Elastic state.** D = 0.25 +- 0.02 mm, with at least 19 D of free surface beside the punch.
 - **Plastic state (gamma = 0.6).** The paper-form D is 0.20, 0.49 and 0.73 mm (errors of
-  18-28 %), the free-amplitude D 0.50, 5.2 and 1.8 mm, with A = 0.29-0.52 I_c: on seed 1 the
+  18-28 %), the free-amplitude D 0.53, 5.1 and 1.8 mm, with A = 0.29-0.51 I_c: on seed 1 the
   dent is more localised than the elastic one (0.20 +- 0.04 against 0.28 +- 0.03 mm), on
-  seeds 2 and 3 the punch pushes down most of the top. The dents scatter: I_d/I_c = 0.031,
-  0.18, 0.079 (localisation study, session 10; the same to two digits in session 9).
+  seeds 2 and 3 the punch pushes down most of the top. The dents scatter: I_d/I_c = 0.027,
+  0.18, 0.079 (localisation study, session 14; 0.031, 0.18, 0.079 in sessions 9-13).
 
 Quasi-statically (same sample, seeds 1 and 2, throwaway script, measured before the chunking
 change and the session-8 contact distances) the ordering was the same:
@@ -320,7 +346,7 @@ change and the session-8 contact distances) the ordering was the same:
   I_d/I_c = 0.13 and 0.08.
 
 So over seeds the simulation does not reproduce D(plastic) < D(elastic) (0.47 +- 0.27 mm
-against 0.25 +- 0.02 mm).
+against 0.25 +- 0.02 mm, session 14).
 
 This is consistent with the following picture, which was not tested further. At gamma = 0.6
 the 2D honeycomb is a compacted layer (rod area fraction 0.7-0.9 over most of the height, less

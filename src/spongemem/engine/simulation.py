@@ -56,6 +56,10 @@ class Simulation:
         Numerical mass-proportional damping rate in 1/s (0: none), separate from Kelvin-Voigt.
     dt : float, optional
         Time step in s; default :func:`~spongemem.engine.model.stable_dt` with ``safety``.
+    skin : float, optional
+        Verlet skin of the contact list in m (default ``SKIN`` x the mean rod radius); the list
+        is rebuilt when a node has moved half of it. Results do not depend on it beyond
+        rounding (the order of some sums).
     threads : int, optional
         Number of threads (default: all of numba's, ``NUMBA_NUM_THREADS``); networks of fewer
         than ``NODES_PER_CHUNK`` nodes per thread use fewer. Results are reproducible for a
@@ -82,7 +86,9 @@ class Simulation:
     NODES_PER_CHUNK = 600
     # extra cost of a node whose Verlet row touches, in nodes' (see touched_ranges)
     ROW_WEIGHT = 12.0
-    # default Verlet skin, in mean rod radii (measured below)
+    # default Verlet skin, in mean rod radii: on the demo's thick struts (r/l = 0.16) one
+    # radius put 6.9 segments in a node's row, half a radius 4.2, and its step compressed to
+    # 0.6 fell from 87 to 66 us; the list then rebuilds about twice as often (1 ms a build)
     SKIN = 0.5
 
     def __init__(self, network: Network, *, contact: Contact | None = None,
