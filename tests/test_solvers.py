@@ -78,12 +78,13 @@ def test_preconditioned_relaxation_finds_the_same_equilibrium_with_5x_fewer_eval
 
 def test_restored_checkpoint_replays_bit_for_bit():
     """A preconditioned relaxation that stalls far from equilibrium hands over to FIRE from the
-    state it began in (``Simulation._checkpoint`` / ``_restore``). Restoring must bring back
+    state it began in (``relaxation.checkpoint`` / ``restore``). Restoring must bring back
     every mutable part of the state: positions, the tangential histories of rod-rod, plate,
     floor and indenter contacts, the neighbour list and the energy accounts, so that the same
     steps from it give the same bits (a part left out would carry the first run's end state
     into the second)."""
     from spongemem.engine import Indenter, Plate
+    from spongemem.engine.relaxation import checkpoint, restore
     net = sm.honeycomb(10, 5, l=5e-4, r=8e-5, perturbation=0.05, seed=1)
     top = float(net.nodes[:, 1].max())
     ind = Indenter(0.5 * net.width, top + 3e-4, shape="round", diameter=8e-4, mu=0.5)
@@ -93,10 +94,10 @@ def test_restored_checkpoint_replays_bit_for_bit():
     sim.run(3000)
     sim.plates[1].velocity[:] = 0.0
     sim.v[:] = 0.0
-    start = sim._checkpoint()
+    start = checkpoint(sim)
     builds, runs = sim.neighbors.builds, []
     for _ in range(2):
-        sim._restore(start)
+        restore(sim, start)
         sim.run(3000)
         runs.append([sim.x.copy(), sim.f.copy(), sim.neighbors.xi.copy(), sim.hist_pl.copy(),
                      sim.hist_in.copy(), sim.hist_inn.copy(), sim.acc.copy()])
@@ -194,28 +195,29 @@ def test_implicit_and_explicit_kelvin_voigt_agree():
 
 
 def test_fire_after_a_stall_gives_up_only_when_it_chatters():
-    """FIRE after a preconditioned stall runs in windows (``Simulation._fire_watched``): on a
+    """FIRE after a preconditioned stall runs in windows (``relaxation.fire_watched``): on a
     relaxation that converges the windows change nothing (same iterations, same bits as one
     uninterrupted run), and one that cannot get nearer equilibrium (here a tolerance below
     rounding) is given up after about ``precon.CHATTER_ITER`` iterations, not the budget."""
     import spongemem.engine.integrate as ig
     import spongemem.engine.precon as pc
+    from spongemem.engine.relaxation import _fire_block, checkpoint, fire_watched, restore
     net = sm.honeycomb(6, 4, perturbation=0.05, seed=2)
     sim = Simulation(net, contact=Contact(mu=0.5), floor=Floor(mu=0.5))
     sim.set_gamma(0.08)
     sim._static = True
     sim._evaluate(0.0)
-    start = sim._checkpoint()
+    start = checkpoint(sim)
     tol = 1e-4 * sim.force_scale
     h = sim.dt_static
     runs = []
     for watched in (False, True):
-        sim._restore(start)
+        restore(sim, start)
         fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
         if watched:
-            its = sim._fire_watched(50_000, fs, tol)
+            its = fire_watched(sim, 50_000, fs, tol)
         else:
-            its = sum(sim._loop(sim._fire, 50_000, fs, tol))
+            its = sum(sim._loop(_fire_block(sim), 50_000, fs, tol))
         assert sim.last_code == ig.DONE
         runs.append((its, sim.x.copy()))
     assert runs[0][0] == runs[1][0] > pc.STALL_ITER
@@ -223,8 +225,8 @@ def test_fire_after_a_stall_gives_up_only_when_it_chatters():
     assert sim.fire_given_up == 0
     # down to rounding (the best residual halves in every window on the way), then stuck
     fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
-    first = sim._fire_watched(50_000, fs, 1e-30)
+    first = fire_watched(sim, 50_000, fs, 1e-30)
     assert sim.last_code == ig.MAXITER and sim.fire_given_up == 1 and first < 50_000
-    its = sim._fire_watched(50_000, fs, 1e-30)
+    its = fire_watched(sim, 50_000, fs, 1e-30)
     assert sim.last_code == ig.MAXITER and sim.fire_given_up == 2
     assert pc.CHATTER_ITER < its <= pc.CHATTER_ITER + 2 * pc.STALL_ITER

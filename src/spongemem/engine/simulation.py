@@ -1,7 +1,7 @@
 """The :class:`Simulation`: one object that holds the state and runs dynamics or relaxation."""
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 import math
 
 import numba
@@ -9,30 +9,19 @@ import numpy as np
 
 from spongemem.errors import InputError, PassThroughError, require
 from spongemem.engine import integrate as ig
-from spongemem.engine import precon as pc
-from spongemem.engine import relax as rx
+from spongemem.engine import relaxation
 from spongemem.engine.bodies import Contact, Floor, Indenter, Plate
-from spongemem.engine.kernels import (BODY0, D_FRIC, E_BEND, E_CN, E_CT, E_GRAV, E_STRETCH,
+from spongemem.engine.kernels import (BODY0, E_BEND, E_CN, E_CT, E_GRAV, E_STRETCH,
                                       GUARD_I, GUARD_J, MAX_OVL, MIN_DRATIO, N_CONT, N_SLIDE,
                                       N_STICK, compute_forces, reduce_stats)
 from spongemem.engine.model import build_model, stable_dt
 from spongemem.engine.neighbors import NB_GAP, NeighborList
+from spongemem.engine.relaxation import RelaxResult
 from spongemem.engine.viscous import euler_kv_block
 from spongemem.network import Network
 
 # a row that cleared contact by less than this many skins at the build counts as touching
 BUSY_GAP = 0.1
-
-
-@dataclass
-class RelaxResult:
-    """Outcome of a quasi-static relaxation."""
-
-    converged: bool
-    iterations: int
-    force_evaluations: int
-    residual: float   # N
-    tolerance: float  # N
 
 
 class Simulation:
@@ -353,149 +342,7 @@ class Simulation:
         >>> sim.relax().converged
         True
         """
-        tol = float(ftol) if ftol is not None else rtol * self.force_scale
-        require(tol > 0, "ftol", f"must be > 0 N, got {tol}")
-        require(method in ("dr", "fire", "precon"), "method",
-                f"must be 'dr', 'fire' or 'precon', got {method!r}")
-        # a relaxation starts from rest; bodies that jumped are seen through their displacement
-        self.v[:] = 0.0
-        its = 0
-        ev0 = self.force_evaluations
-        self._static = True
-        try:
-            self._evaluate(0.0)
-            loop, start = (), None
-            if method == "precon":
-                start = self._checkpoint()
-                its = self._relax_precon(tol, int(max_iter))
-                if self.last_code != ig.DONE and its < max_iter:
-                    # stalled (a jammed packing whose contact forces chatter): FIRE on the
-                    # physical masses, whose contact damping calms it, spends the rest
-                    self.precon_stalls += 1
-                    self.v[:] = 0.0
-                    method = "fire"
-            if method == "fire":
-                h = self.dt_static
-                fs = np.array([h, 0.25, 0.0, 2.0 * h, 0.02 * h])
-                if start is None:
-                    loop = self._loop(self._fire, int(max_iter) - its, fs, tol)
-                else:
-                    its += self._fire_watched(int(max_iter) - its, fs, tol)
-                    if self.last_code != ig.DONE and \
-                            ig.residual(self.f, self.free) > pc.RESTART * tol:
-                        # still far from equilibrium: the preconditioned steps led the
-                        # packing astray (contacts slid on their way; on the demo's erase
-                        # check neither FIRE nor dynamic relaxation converged from where
-                        # three stalls at 4e3 tolerances left it, FIRE from the start did
-                        # in two): FIRE from the state the relaxation began in, with a
-                        # budget of its own
-                        self.precon_restarts += 1
-                        self._restore(start)
-                        its += self._fire_watched(int(max_iter), fs, tol)
-            elif method == "dr":
-                p = rx.FIRE_DR
-                fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"],
-                               p["finc"], p["fdec"], p["alpha0"], p["falpha"], p["alphamin"]])
-                N = self.model.n_nodes
-                self._dr = (np.zeros((N, 2)), np.zeros((N, 2)), self.mass_skin, np.zeros((N, 2)))
-                loop = self._loop(self._fire_dr, int(max_iter), fs, tol)
-            for done in loop:
-                its += done
-        finally:
-            self._static = False
-            self.v[:] = 0.0
-        res = float(ig.residual(self.f, self.free))
-        return RelaxResult(self.last_code == ig.DONE, its, self.force_evaluations - ev0, res, tol)
-
-    def _fire_watched(self, n, fs, tol):
-        """FIRE for up to ``n`` iterations in windows of ``precon.STALL_ITER``, given up (code
-        MAXITER) once it chatters far from equilibrium (see ``precon.CHATTER``); returns the
-        iterations done. The windows do not change the path: ``fs`` carries FIRE's state."""
-        its, best, hist = 0, math.inf, []
-        while its < n:
-            for done in self._loop(self._fire, min(pc.STALL_ITER, n - its), fs, tol):
-                its += done
-            if self.last_code == ig.DONE:
-                break
-            res = ig.residual(self.f, self.free)
-            best = min(best, res)
-            hist.append(best)
-            back = pc.CHATTER_ITER // pc.STALL_ITER
-            if res > pc.CHATTER * tol and len(hist) > back and best > 0.5 * hist[-1 - back]:
-                self.last_code = ig.MAXITER
-                self.fire_given_up += 1
-                break
-        return its
-
-    def _checkpoint(self):
-        """The positions, contact histories and energy accounts, for :meth:`_restore`."""
-        nl = self.neighbors
-        # a list build replaces ptr, j, p and x_build; steps change xi, st and row in place
-        return (self.x.copy(), self.acc.copy(), nl.ptr, nl.j, nl.p, nl.x_build, nl.body_build,
-                nl.xi.copy(), nl.st.copy(), nl.row.copy(),
-                [h.copy() for h in self._bodies_history()])
-
-    def _bodies_history(self):
-        """The tangential springs and states of the plate, floor and indenter contacts."""
-        return (self.hist_pl, self.hst_pl, self.hist_in, self.hst_in, self.hist_inn, self.hst_inn)
-
-    def _restore(self, state):
-        """Back to a :meth:`_checkpoint` (at rest; bodies must not have moved since)."""
-        x, acc, ptr, j, p, xb, bb, xi, st, row, hist = state
-        nl = self.neighbors
-        self.x[:] = x
-        self.xp[:] = x              # (the tangential springs see x - xp as a slip increment)
-        self.v[:] = 0.0
-        self.acc[:] = acc
-        nl.ptr, nl.j, nl.p, nl.x_build, nl.body_build = ptr, j, p, xb, bb
-        nl.xi, nl.st, nl.row = xi.copy(), st.copy(), row.copy()
-        nl.builds += 1              # the chunks' node ranges follow the list
-        for h, h0 in zip(self._bodies_history(), hist):
-            h[:] = h0
-        self._evaluate(0.0)
-
-    def _relax_precon(self, tol, max_iter):
-        p = pc.FIRE_PRE
-        fs = np.array([p["dt0"], p["alpha0"], 0.0, p["dtmax"], p["dtmin"], p["nmin"], p["finc"],
-                       p["fdec"], p["alpha0"], p["falpha"], 0.0, 0.0,
-                       pc.MAX_STEP * float(self.model.seg_r.min()), 0.0, 0.0])
-        N = self.model.n_nodes
-        a, x_mass, vzero = np.zeros((N, 2)), self.x.copy(), np.zeros((N, 2))
-        pre = pc.Preconditioner(self.free)
-        md, nl = self.model, self.neighbors
-        its, best, at_best = 0, math.inf, 0
-        self.last_code = pc.REFRESH
-        while self.last_code in (pc.REFRESH, ig.MAXITER) and its < max_iter:
-            res = ig.residual(self.f, self.free)
-            if res < pc.STALL_GAIN * best:
-                best, at_best = res, its
-            elif its - at_best >= pc.STALL_ITER:
-                break
-            pl, mu_pl, ind, mu_in = self._pack()
-            pre.refresh(*pc.stiffness_triplets(
-                self.x, pc.MARGIN * self.mass_skin, self.cp, mu_pl, mu_in, md.seg, md.seg_k,
-                md.seg_l0, md.hinge, md.h_k, nl.ptr, nl.j, nl.p, md.seg_r, md.seg_E,
-                md.node_r, md.node_E, pl, ind), 2 * N)
-            x_mass[:] = self.x
-            fs[10], fs[11], fs[13], fs[14] = 0.0, 0.0, 0.0, pre.payback
-            for done in self._loop(self._fire_pre, min(max_iter - its, pc.STALL_ITER), fs, tol,
-                                   a, x_mass, vzero, pre):
-                its += done
-        self.precon_factorisations += pre.factorisations
-        return its
-
-    def _fire_pre(self, n, fs, tol, a, x_mass, vzero, pre, x, xp, v, f, free, *args):
-        return pc.fire_pre_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
-                                 0.5 * self.skin, self.acc, a, x_mass, self.mass_skin, vzero,
-                                 pre.idx, pre.work, *pre.factors, *args)
-
-    def _fire_dr(self, n, fs, tol, x, xp, v, f, free, *args):
-        return rx.fire_dr_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
-                                0.5 * self.skin, self.acc, *self._dr, *args)
-
-    def _fire(self, n, fs, tol, x, xp, v, f, free, *args):
-        return ig.fire_block(n, fs, tol, x, xp, v, f, free, self.neighbors.x_build,
-                             0.5 * self.skin, self.acc, *args)
+        return relaxation.relax(self, rtol, ftol, max_iter, method)
 
     def _guard_error(self):
         i, j = int(self.stats[GUARD_I]), int(self.stats[GUARD_J])
