@@ -58,7 +58,13 @@ def _compress(sim, gamma):
         p.velocity[:] = 0.0
     sim.set_gamma(gamma)             # remove the last fraction of a step
     if sim.model.n_nodes > 20_000:
-        return sim.relax(method="precon", max_iter=30_000)
+        # rounds until the budget is spent: a round that stalls and chatters ends early
+        # (relaxation.fire_watched), and the state would be left less settled than intended
+        spent, res = 0, None
+        while spent < 30_000 and not (res and res.converged):
+            res = sim.relax(method="precon", max_iter=30_000 - spent)
+            spent += res.force_evaluations
+        return res
     return sim.relax(method="dr", max_iter=200_000)
 
 
