@@ -281,8 +281,9 @@ the same loops round the nodes that carry the capped residuals pick up at most 5
 alone capped 4 of 13 rounds (41 k evaluations); the whole demo capped 4 of 230
 relaxations on seed 1 in sessions 8 and 9 (13 before), 2 and 3 on seeds 2 and 3 (3 and 3
 in session 9); since the finer erase-check jumps of session 12, 6 of 290, and none since the crease fix
-of session 14 (below). What still holds those back was not traced; the plates
-and floor keep their friction in the control. With `rest_fraction` = 0.9 the fused material
+of session 14 (below: what held the last of them back was a crease of the contact energy
+where a cut contact distance met a segment's end; the plates and floor keep their friction
+in the control). With `rest_fraction` = 0.9 the fused material
 of the junctions repelled once compressed by a tenth, a second, stiff junction spring:
 the demo (seed 1, before the preconditioner fix of session 8) capped 23 relaxations and
 its frictionless control kept 0.22 I_c at 3 l.
