@@ -218,7 +218,7 @@ def test_contact_uniform_along_a_rod(junction, overlap):
 
 def test_rest_clearance_bounds_the_cut_clearance():
     """The row skip's clearance of a pair with a cut contact distance is a lower bound of
-    min_t |x_n - s(t)| - rest d0(S(t)) over the segment (S = contact.end_flat, the material
+    min_t |x_n - s(t)| - rest d0(S(t)) over the segment (S = geometry.end_flat, the material
     point the contact distance takes), and within L / REST_SAMPLES of it."""
     from spongemem.engine.geometry import END_WINDOW, end_flat
     from spongemem.engine.neighbors import REST_SAMPLES, _rest_clearance

@@ -160,7 +160,7 @@ def _constants(ptr, nb_j, nb_p, owner, seg_E, seg_m, kfac, ktr, zeta):
 def _rest_clearance(x, x0, n, c, d, rest):
     """A lower bound (m) over t in [0, 1] of |x_n - s(t)| - rest d0(S(t)), with s(t) the point at
     t of segment c-d, d0 the pristine distance to n and S the material point's parameter
-    (:func:`~spongemem.engine.contact.end_flat`): the clearance of a pair whose contact
+    (:func:`~spongemem.engine.geometry.end_flat`): the clearance of a pair whose contact
     distance is cut by the pristine one (it is at most rest d0(S(t)), see
     :func:`~spongemem.engine.contact.rest_distance`). The first term changes by at most
     |d - c| per unit t, the second by at most rest |d0 - c0| / (1 - END_WINDOW) (the largest

@@ -88,6 +88,7 @@ def fire_watched(sim, n, fs, tol):
     MAXITER) once it chatters far from equilibrium (see ``precon.CHATTER``); returns the
     iterations done. The windows do not change the path: ``fs`` carries FIRE's state."""
     its, best, hist = 0, math.inf, []
+    back = pc.CHATTER_ITER // pc.STALL_ITER        # windows in CHATTER_ITER
     while its < n:
         for done in sim._loop(_fire_block(sim), min(pc.STALL_ITER, n - its), fs, tol):
             its += done
@@ -96,7 +97,6 @@ def fire_watched(sim, n, fs, tol):
         res = ig.residual(sim.f, sim.free)
         best = min(best, res)
         hist.append(best)
-        back = pc.CHATTER_ITER // pc.STALL_ITER
         if res > pc.CHATTER * tol and len(hist) > back and best > 0.5 * hist[-1 - back]:
             sim.last_code = ig.MAXITER
             sim.fire_given_up += 1

@@ -237,11 +237,16 @@ class RunWriter:
         self.h5.close({"compression": self.compression, **(extra_attrs or {})})
 
 
+def _records(cyc, c):
+    """The record range [a, b) of cycle ``c``."""
+    return int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
+
+
 def cycle_series(run, c):
     """Depth (m), F_ind (N) and phase index of the records of cycle ``c`` of a loaded run, for
     the cycle's own indenter. See :func:`cycle_residual` for whether each is an equilibrium."""
     ser, cyc = run["series"], run["cycles"]
-    a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
+    a, b = _records(cyc, c)
     names = [i["name"] for i in run["summary"]["config"]["indenters"]]
     k = names.index(cyc["indenter"][c])
     return ser["depth"][a:b, k], ser["indenter_force"][a:b, k, 1], np.asarray(ser["phase"][a:b])
@@ -250,8 +255,7 @@ def cycle_series(run, c):
 def cycle_residual(run, c):
     """Relaxation residual over tolerance of the records of cycle ``c`` (NaN where none was
     recorded: rate runs, measurements, files written before the column existed)."""
-    cyc = run["cycles"]
-    a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c]) + 1
+    a, b = _records(run["cycles"], c)
     res = run["series"].get("residual")
     return np.asarray(res[a:b], float) if res is not None else np.full(b - a, np.nan)
 
