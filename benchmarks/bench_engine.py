@@ -125,8 +125,10 @@ def node_steps(cells, threads, gamma, steps, cache=True):
         t = time.perf_counter()
         sim.run(steps)
         best = max(best, sim.model.n_nodes * steps / (time.perf_counter() - t))
+    # a packing that is not at rest moves through the skin and rebuilds: its speed says so
+    vmax = float(np.sqrt(np.max(np.sum(sim.v ** 2, axis=1))))
     return (sim.model.n_nodes, best, sim.contact_summary()["contacts"], sim.neighbors.builds - b0,
-            sim.chunks)
+            sim.chunks, vmax)
 
 
 def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
@@ -217,7 +219,8 @@ def main():
                 if threads > numba.config.NUMBA_NUM_THREADS:
                     continue
                 steps = max(200, int(1e7 / n))
-                N, rate, cont, builds, chunks = node_steps(SIZES[n], threads, gamma, steps, cache)
+                N, rate, cont, builds, chunks, vmax = node_steps(SIZES[n], threads, gamma, steps,
+                                                                 cache)
                 # the VM's second core is not always there: the reference loop, timed right
                 # after, says how much two threads could gain at that moment
                 extra = "" if threads == 1 else (f"  {rate / one:.2f}x one thread (reference "
@@ -226,7 +229,8 @@ def main():
                 print(f"N = {N:6d} nodes  gamma = {gamma:.1f}  threads = {threads} ({chunks} chunk"
                       f"{'s' if chunks > 1 else ''})  "
                       f"contacts = {cont:6d} ({cont / N:.3f}/node)  {steps} steps  "
-                      f"rebuilds = {builds}  {rate / 1e6:7.2f} M node-steps/s{extra}")
+                      f"rebuilds = {builds}  v_max {vmax:.1e} m/s  {rate / 1e6:7.2f} M "
+                      f"node-steps/s{extra}")
     print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
           "converged to rtol = 1e-4):")
     problems = [(1_000, 0.3, 0.0, 0.002, True), (1_000, 0.3, 0.0, 0.01, False),

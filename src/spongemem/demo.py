@@ -175,7 +175,17 @@ change showed:
   (0.06-0.07 to 1.5 l, 0.33-0.37 from 2 l on seed 1) and in the local exponents between
   successive depths (2.3, 2.7, 2.3 on seed 1). The paper's 1-18 mm are 2-36 rod lengths, far
   beyond such an onset; whether the quasi-static exponent falls towards 2 at depths of many
-  l was not tested (the demo's sample is 7.5 l high).
+  l was not tested (the demo's sample is 7.5 l high). Nor is it the depth relative to the
+  sample's height (the demo's 3 l are 40 % of it) or the plates' distance that lifts alpha
+  (session 15, same study, at the rate): on a taller sample (10 x 8) alpha = 3.19, 2.67,
+  2.94, higher, because it answers shallow punches still more elastically (I_d/I_c <= 0.13
+  to 1.5 l on all three seeds, 0.003 on seed 1) and yields later; on a wider one (16 x 5)
+  3.08, 1.80, 1.61. The three runs with alpha of 1.6-1.8 all yield from the first depth
+  (I_d/I_c = 0.15-0.39 at 1 l: 16 x 5 seeds 2 and 3, seed 3 quasi-statically), and every
+  run that first answers elastically (I_d/I_c < 0.07 at 1 l) has 2.4-3.9; yielding from the
+  start is not enough (the demo's sample at the rate, seeds 2 and 3: 0.15 and 0.10 at 1 l,
+  alpha 2.47 and 2.35). In 2D samples of this size the exponent mostly measures how the
+  yield sets in over the first depths, which changes from seed to seed.
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
   7, 4 and 10 % quasi-statically, so claim 9 holds on all three (session 14; within 4-10 %
@@ -223,7 +233,8 @@ and 9 on none (in sessions 11 and 12 claim 5 on one):
   errors on seed 2 (0.21 +- 0.04 against 0.32 +- 0.03 mm), within them on seed 3; on seed
   1 (0.17 against 0.31 +- 0.03 mm) one erase-check profile leaves its D unconstrained, which
   the claim counts as no evidence (its error enters the mean's). The localisation study
-  below measures D on a wide sample.
+  below measures D on samples wide enough: on 28 x 8 the plastic D is the smaller on 4 of 5
+  seeds by more than the errors (claim 7 section).
 - **Claim 3** fails on seeds 2 and 3 because the frictionless packing keeps dents as large
   as the frictional ones, and what holds them is the plates' and floor's friction: in
   session 8 the same control (rod-rod mu = 0, compressed to 0.6) with every body's friction
@@ -329,29 +340,39 @@ point, off by 0.5 mN on 3.9 mN, turned the fluctuation correlation from 0.99 to 
 
 ### Localisation (claim 7)
 
-On a sample wide enough to constrain D (localisation study: 16 x 5 cells, the demo's punch
-and motion, 3 seeds):
-- **Elastic state.** D = 0.25 +- 0.02 mm, with at least 19 D of free surface beside the punch.
-- **Plastic state (gamma = 0.6).** The paper-form D is 0.20, 0.49 and 0.73 mm (errors of
-  18-28 %), the free-amplitude D 0.53, 5.1 and 1.8 mm, with A = 0.29-0.51 I_c: on seed 1 the
-  dent is more localised than the elastic one (0.20 +- 0.04 against 0.28 +- 0.03 mm), on
-  seeds 2 and 3 the punch pushes down most of the top. The dents scatter: I_d/I_c = 0.027,
-  0.18, 0.079 (localisation study, session 14; 0.031, 0.18, 0.079 in sessions 9-13).
+The demo's sample is too narrow to measure D (1.6-1.9 D of free surface beside the punch at
+gamma = 0.6, against the 5 D the claim asks for), so its claims table says "fails" and the
+localisation study measures it on samples 28 cells wide (L0 = 24.2 mm, 3.8 mm of free
+surface beside the punch at gamma = 0.6), 5 and 8 cells high, with the demo's punch and
+motion, one cycle to 2 l, five network seeds (table below, session 15):
 
-Quasi-statically (same sample, seeds 1 and 2, throwaway script, measured before the chunking
-change and the session-8 contact distances) the ordering was the same:
-- **Elastic state.** The surface beside the punch barely follows it: A = 0.15-0.20 I_c, with a
-  free-amplitude D of 0.67-0.69 mm, so the paper-form fit gives 0.035-0.039 mm.
-- **Plastic state.** The surface beside the punch follows it down: A = 0.62-0.72 I_c, with a
-  free-amplitude D of 0.59-0.76 mm and a paper-form D of 0.39-0.55 mm. The dents stay:
-  I_d/I_c = 0.13 and 0.08.
+- **28 x 8 (H = 6.2 mm at gamma = 0.1, 7.2-8.2 mm at 0.6): the paper's ordering.** Paper-form
+  D = 0.34-0.69 mm (median 0.40) in the elastic state and 0.013-0.22 mm (median 0.071) in
+  the plastic one, with 14-290 D of free surface: smaller by more than the two fits' errors
+  on 4 of 5 seeds (on the fifth the plastic fit does not constrain D: 0.013 +- 1.27 mm). The
+  free-amplitude fits agree on 4 of 5 (plastic 0.18-1.1 mm against elastic 0.92-1.6 mm). In
+  the elastic state the surface beside the punch follows it to A = 0.42-0.52 I_c and decays
+  over about a cell; in the plastic state either the punch cuts into the packing and the
+  surface beside it barely moves (A = 0.07-0.18 I_c on seeds 2, 4, 5, where the dent stays:
+  I_d/I_c = 0.08-0.43), or the top layer is dragged down with it over a short distance (A =
+  0.59-0.85 I_c, D_free 0.18-0.41 mm, seeds 1 and 3).
+- **28 x 5 (H = 3.75 mm at gamma = 0.1): no ordering.** A layer 6.5 times wider than high
+  responds as a whole: at gamma = 0.1 two of five samples had arched off the floor (H = 4.75
+  and 5.26 mm, D = 4.6-5.7 mm, the whole layer bending), and every cycle left the surface
+  above the reference (I_d/I_c down to -0.13, in the elastic state too); at 0.6 the
+  surface ended 0.02-0.36 I_c above the reference after every cycle and D scattered from
+  0.006 to 1.8 mm (median 0.70, against 0.21 elastic). Three of five seeds have less than 5 D
+  of free surface in one state.
+- **Earlier, narrower samples.** On 16 x 5 (sessions 9-14, 2.4-8.8 D of free surface at 0.6)
+  the plastic D was 0.20, 0.49 and 0.73 mm against 0.25 +- 0.02 mm elastic, and
+  quasi-statically (16 x 5, seeds 1 and 2, before session 8) the surface beside the punch
+  followed it down (A = 0.62-0.72 I_c): the same thin-layer response as on 28 x 5.
 
-So over seeds the simulation does not reproduce D(plastic) < D(elastic) (0.47 +- 0.27 mm
-against 0.25 +- 0.02 mm, session 14).
-
-This is consistent with the following picture, which was not tested further. At gamma = 0.6
-the 2D honeycomb is a compacted layer (rod area fraction 0.7-0.9 over most of the height, less
-in the bottom band) that spreads the punch's load across the sample. At gamma = 0.1 the open
-cells under the punch collapse locally. The demo's plastic dents depend on its narrow sample,
-whose plates are about 1.5 l from the punch's edges at gamma = 0.6.
+So the simulation reproduces D(plastic) < D(elastic) where the sample is both wide (>= 5 D of
+free surface) and not much wider than high, as the paper's 10 cm cube is; a thin 2D layer
+between plates bends and arches as a whole, and that, not the dent, sets its profile. The
+elastic D grows with the height (median 0.21 mm at H = 3.75 mm, 0.40 mm at 6.2 mm), as for
+a layer spreading the punch's load over its thickness; the plastic one does not. The study
+costs about 9 minutes (`python -m spongemem.studies.localisation`); the demo keeps its
+narrow 10 x 5 sample for its two-minute budget.
 """

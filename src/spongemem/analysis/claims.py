@@ -259,7 +259,9 @@ def _localisation(r: _Run) -> Claim:
     return Claim(7, "plastic dent more localised",
                  f"D elastic {_f(De * 1e3)} +- {_f(ee * 1e3, '{:.2g}')} mm, plastic "
                  f"{_f(Dp * 1e3)} +- {_f(ep * 1e3, '{:.2g}')} mm; free surface >= "
-                 f"{_f(min(fe, fp), '{:.1f}')} D", "D(plastic) < D(elastic) by more than the standard "
+                 f"{_f(min(fe, fp), '{:.1f}')} D"
+                 + ("" if not min(fe, fp) < 5.0 else " (too narrow a sample to tell)"),
+                 "D(plastic) < D(elastic) by more than the standard "
                  "error, with >= 5 D of free surface on each side", _status(ok))
 
 

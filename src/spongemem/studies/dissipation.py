@@ -4,8 +4,11 @@ sample grows with its depth, at the demo's constant rate and quasi-statically.
 On the demo's network (10 x 5 honeycomb, l = 0.5 mm, flat punch 4 l), network seeds 1-3:
 P1 at gamma = 0.6 to 1, 1.5, 2 and 3 l (every cycle released, re-compressed and indented
 once, as for the paper's fig. 2c-d), once with plates and punch at I_n = 0.05 and once
-quasi-statically. Each row is one run: the loop areas, the exponent alpha of dE ~ I_c^alpha
-with its standard error, and I_d/I_c. Run::
+quasi-statically; then at the rate on a taller (10 x 8) and a wider (16 x 5) sample, to see
+whether the exponent depends on how deep the punch goes relative to the sample's height
+(the demo's 3 l are 40 % of it) or on the plates' distance from the punch. Each row is one
+run: the loop areas, the exponent alpha of dE ~ I_c^alpha with its standard error, and
+I_d/I_c. Run::
 
     python -m spongemem.studies.dissipation [--out DIR]
 
@@ -25,13 +28,18 @@ from spongemem.protocol import parse_config, run_config
 from spongemem.studies import by_motion, run_study
 
 SEEDS = (1, 2, 3)
-MOTIONS = (("rate, I_n = 0.05", "rate"), ("quasistatic", "quasistatic"))
+# (label, motion, cells): the demo's sample both ways, a taller and a wider one at the rate
+RUNS = (("rate, I_n = 0.05", "rate", (10, 5)), ("quasistatic", "quasistatic", (10, 5)),
+        ("rate, 10 x 8", "rate", (10, 8)), ("rate, 16 x 5", "rate", (16, 5)))
+MOTIONS = tuple((name, mode) for name, mode, _ in RUNS)
 I_C = (1 * L, 1.5 * L, 2 * L, 3 * L)
 
 
-def measure(seed: int, mode: str, work: Path):
-    """(loop areas in J, I_d/I_c) of the P1 cycles of one run on the demo network."""
+def measure(seed: int, mode: str, work: Path, cells=(10, 5)):
+    """(loop areas in J, I_d/I_c) of the P1 cycles of one run on the demo network (``cells``:
+    its nx, ny)."""
     d = demo_dict(seed=seed)
+    d["network"]["nx"], d["network"]["ny"] = cells
     d["solver"]["mode"] = mode
     d["output"]["snapshots"] = False
     d["steps"] = [{"type": "p1", "gamma": PLASTIC, "I_c": list(I_C)}]
@@ -41,10 +49,10 @@ def measure(seed: int, mode: str, work: Path):
 
 
 def _rows():
-    for name, mode in MOTIONS:
+    for name, mode, cells in RUNS:
         for seed in SEEDS:
             with tempfile.TemporaryDirectory() as tmp:
-                dE, ratio = measure(seed, mode, Path(tmp) / "run")
+                dE, ratio = measure(seed, mode, Path(tmp) / "run", cells)
             alpha, err = power_law_exponent(I_C, dE)
             yield [name, str(seed), ", ".join(f"{1e9 * v:.0f}" for v in dE),
                    f"{alpha:.2f} +- {err:.2f}", "holds" if 1.6 <= alpha <= 2.4 else "fails",
@@ -59,7 +67,8 @@ def _footer(rows):
 
 def main():
     run_study(__doc__, "dissipation", "Dissipation against depth over seeds and motions",
-              f"demo network (10 x 5 honeycomb, l = {L} m), gamma = {PLASTIC}, "
+              f"demo network (10 x 5 honeycomb, l = {L} m; 10 x 8 and 16 x 5 where the motion "
+              f"says), gamma = {PLASTIC}, "
               f"P1 to {', '.join(f'{v / L:g}' for v in I_C)} l",
               ["motion", "seed", "dE (nJ)", "alpha", "claim 6", "I_d/I_c"], _rows(),
               footer=_footer)

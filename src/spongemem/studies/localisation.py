@@ -1,12 +1,17 @@
 """Dent localisation study (issue 3, claim 7): the decay length D of the dent profile in the
-elastic and the plastic state, on a sample wide enough to constrain it.
+elastic and the plastic state, on samples wide enough to constrain it, at two heights.
 
 The paper finds D(plastic) < D(elastic) (fig. 4). The demo's sample is too narrow for this
-(the free surface beside its punch is about 3 D at gamma = 0.6). Here the demo's network and
-motion on a wider sample: a 16 x 5 honeycomb (l = 0.5 mm, r/l = 0.16, L0 = 13.9 mm), the
-demo's 4 l flat punch, one cycle to I_c = 2 l at gamma = 0.1 and at 0.6 (rod-rod, plate and
-floor mu = 0.5), three network seeds; D from h = I exp(-x/D) (the paper's form) and from a free
-amplitude, with standard errors, and the free surface beside the punch in units of D. Run::
+(the free surface beside its punch is about 2 D at gamma = 0.6). Here the demo's network,
+punch (flat, 4 l) and motion on a 28 cells wide honeycomb (l = 0.5 mm, r/l = 0.16, L0 = 24.2
+mm: at gamma = 0.6 the free surface beside the punch is 3.8 mm), 5 and 8 cells high; one
+cycle to I_c = 2 l at gamma = 0.1 and at 0.6 (rod-rod, plate and floor mu = 0.5), five
+network seeds. D from h = I exp(-x/D) at the deepest point (the paper's form) and from a
+free amplitude, with standard errors; the sample height H (mean of the surface before the
+indentation), D / H, and the free surface beside the punch in units of D. The two heights
+test where D comes from: a decay set by the cells (open cells collapsing under the punch)
+does not change with H, one set by the layer spreading the load over its thickness (a
+compacted, continuum-like layer on the floor) grows with it. Run::
 
     python -m spongemem.studies.localisation [--out DIR]
 
@@ -26,14 +31,15 @@ from spongemem.studies import run_study
 from spongemem.results.rundir import load_run
 
 L = 5e-4
-NX, NY, PUNCH, SEEDS = 16, 5, 4 * L, (1, 2, 3)
+NX, HEIGHTS, PUNCH, SEEDS = 28, (5, 8), 4 * L, (1, 2, 3, 4, 5)
 
 
-def state(gamma, seed, work):
-    """One cycle to 2 l at ``gamma``: the cycle's observables and the free surface (m) between
-    the punch's edge and the nearer plate."""
+def state(ny, gamma, seed, work):
+    """One cycle to 2 l at ``gamma`` on the NX x ``ny`` sample: the cycle's observables, the
+    sample height (m) before the indentation and the free surface (m) between the punch's
+    edge and the nearer plate."""
     d = demo_dict()
-    d["network"].update(nx=NX, ny=NY, seed=seed)
+    d["network"].update(nx=NX, ny=ny, seed=seed)
     d["indenters"][0]["width"] = PUNCH
     d["output"].update(samples_per_rod=4, snapshots=False)
     d["steps"] = [{"type": "compress", "gamma": gamma}, {"type": "indent", "depth": 2 * L},
@@ -41,42 +47,68 @@ def state(gamma, seed, work):
     run_config(parse_config(d), work)
     cyc = load_run(work)["cycles"]
     c = {k: float(cyc[k][0]) for k in ("I_c", "I_d_surface", "D", "D_err", "D_free", "A_free")}
+    H = float(np.nanmean(cyc["reference"][0]))
     L0 = NX * 3 ** 0.5 * L
-    return c, 0.5 * L0 * (1 - gamma) - 0.5 * PUNCH
+    return c, H, 0.5 * L0 * (1 - gamma) - 0.5 * PUNCH
 
 
 def _rows():
-    for g in (ELASTIC, PLASTIC):
-        for seed in SEEDS:
-            with tempfile.TemporaryDirectory() as tmp:
-                c, free = state(g, seed, Path(tmp) / "run")
-            yield [f"{g:.2f}", str(seed), f"{c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f}",
-                   f"{c['D_free'] * 1e3:.3f}", f"{c['A_free'] / c['I_c']:.2f}",
-                   f"{c['I_d_surface'] / c['I_c']:.3f}", f"{free / c['D']:.1f}"]
+    for ny in HEIGHTS:
+        for g in (ELASTIC, PLASTIC):
+            for seed in SEEDS:
+                with tempfile.TemporaryDirectory() as tmp:
+                    c, H, free = state(ny, g, seed, Path(tmp) / "run")
+                yield [f"{NX} x {ny}", f"{g:.2f}", str(seed),
+                       f"{c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f}",
+                       f"{c['D_free'] * 1e3:.3f}", f"{c['A_free'] / c['I_c']:.2f}",
+                       f"{c['I_d_surface'] / c['I_c']:.3f}", f"{H * 1e3:.2f}",
+                       f"{c['D'] / H:.3f}", f"{free / c['D']:.1f}"]
+
+
+def _fits(rows, ny, g):
+    """{seed: (D, D_err, free surface / D)} (mm, mm, 1) of one sample and state."""
+    return {r[2]: (*(float(v) for v in r[3].split(" +- ")), float(r[9])) for r in rows
+            if r[0] == f"{NX} x {ny}" and r[1] == f"{g:.2f}"}
 
 
 def _footer(rows):
-    """Mean and standard deviation of D over the seeds in each state, and the ordering."""
-    out = []
-    means = {}
+    """Mean, standard deviation and median of D over the seeds per sample and state, the
+    ordering (of the medians, and per seed: by more than the two fits' errors, counted over the
+    seeds with >= 5 D of free surface in both states), and how D changes with the sample's
+    height."""
+    out, means = [], {}
+    for ny in HEIGHTS:
+        fits = {g: _fits(rows, ny, g) for g in (ELASTIC, PLASTIC)}
+        for g, f in fits.items():
+            D = np.array([v[0] for v in f.values()])
+            if D.size:
+                means[ny, g] = float(np.median(D))   # robust to a sample that lifted
+                sd = D.std(ddof=1) if D.size > 1 else 0.0
+                out.append(f"{NX} x {ny}, gamma = {g:.2f}: D = {D.mean():.3f} +- {sd:.3f} mm "
+                           f"(mean +- sd over {D.size} seeds; median {np.median(D):.3f} mm)")
+        if (ny, ELASTIC) in means and (ny, PLASTIC) in means:
+            both = [s for s in sorted(set(fits[ELASTIC]) & set(fits[PLASTIC]))
+                    if min(fits[ELASTIC][s][2], fits[PLASTIC][s][2]) >= 5.0]
+            ok = sum(fits[ELASTIC][s][0] - fits[PLASTIC][s][0]
+                     > np.hypot(fits[ELASTIC][s][1], fits[PLASTIC][s][1]) for s in both)
+            out.append(f"{NX} x {ny}: D(plastic) < D(elastic): "
+                       + ("yes" if means[ny, PLASTIC] < means[ny, ELASTIC] else "no")
+                       + " for the medians"
+                       + f" (by more than the fits' errors on {ok} of {len(both)} seeds)")
+    lo, hi = HEIGHTS
     for g in (ELASTIC, PLASTIC):
-        D = np.array([float(r[2].split()[0]) for r in rows if r[0] == f"{g:.2f}"])
-        if D.size:
-            means[g] = D.mean()
-            out.append(f"gamma = {g:.2f}: D = {D.mean():.3f} +- {D.std(ddof=1) if D.size > 1 else 0:.3f} mm "
-                       f"(mean +- sd over {D.size} seeds)")
-    if len(means) == 2:
-        out.append("D(plastic) < D(elastic): " + ("yes" if means[PLASTIC] < means[ELASTIC]
-                                                   else "no"))
+        if (lo, g) in means and (hi, g) in means:
+            out.append(f"gamma = {g:.2f}: median D({NX} x {hi}) / D({NX} x {lo}) = "
+                       f"{means[hi, g] / means[lo, g]:.2f}")
     return "; ".join(out) + "."
 
 
 def main():
     run_study(__doc__, "localisation", "Dent localisation study",
-              f"{NX} x {NY} honeycomb, l = {L} m, r/l = 0.16, flat punch 4 l, I_c = 2 l, "
+              f"{NX} x {HEIGHTS} honeycombs, l = {L} m, r/l = 0.16, flat punch 4 l, I_c = 2 l, "
               f"seeds {list(SEEDS)}",
-              ["gamma", "seed", "D paper form (mm)", "D free amplitude (mm)", "A / I_c",
-               "I_d/I_c", "free surface / D"], _rows(), footer=_footer)
+              ["sample", "gamma", "seed", "D paper form (mm)", "D free amplitude (mm)", "A / I_c",
+               "I_d/I_c", "H (mm)", "D / H", "free surface / D"], _rows(), footer=_footer)
 
 
 if __name__ == "__main__":
