@@ -247,7 +247,12 @@ and 9 on none (in sessions 11 and 12 claim 5 on one):
   the plates through an otherwise frictionless network. The paper's block model has only
   rod-rod friction.
 - **Claim 9** fails on all three at the rate (join errors 10, 22 and 24 %, seed 1's and 2's
-  reloads above the envelope before; see above); quasi-statically it holds on all three.
+  reloads above the envelope before; see above); quasi-statically it holds on all three. On
+  seed 1 the reloads join the envelope within 5 % (2.5 l) and 10 % (3 l), and the one point
+  above it lies where the envelope itself drops: the pristine loading slipped from 3.74 to
+  3.19 mN between I = 0.49 and 0.60 mm, and the reload to 2.5 l passed there at 4.42 mN
+  (1.39x, session 15). The envelope is the raw pristine loading curve (CONVENTIONS.md), so
+  its slips count.
 
 **Rounding and the contact distances.** From session 6 to 10 networks of 400 nodes or more
 stepped in two work chunks on two threads (then 1.4x faster for the demo), and since session 7 the preconditioner is assembled in numba and capped

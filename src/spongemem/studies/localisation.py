@@ -75,7 +75,17 @@ def _footer(rows):
     """Mean, standard deviation and median of D over the seeds per sample and state, the
     ordering (of the medians, and per seed: by more than the two fits' errors, counted over the
     seeds with >= 5 D of free surface in both states), and how D changes with the sample's
-    height."""
+    height.
+
+    Examples
+    --------
+    >>> row = lambda g, seed, D, err, free: ["28 x 8", g, seed, f"{D} +- {err}", "", "", "",
+    ...                                      "", "", f"{free}"]
+    >>> rows = [row("0.10", "1", 0.4, 0.03, 20.0), row("0.10", "2", 0.5, 0.04, 16.0),
+    ...         row("0.60", "1", 0.1, 0.05, 30.0), row("0.60", "2", 0.01, 1.2, 200.0)]
+    >>> _footer(rows).split("; ")[-1]      # seed 2's plastic fit does not constrain D
+    "28 x 8: D(plastic) < D(elastic): yes for the medians (by more than the fits' errors on 1 of 2 seeds)."
+    """
     out, means = [], {}
     for ny in HEIGHTS:
         fits = {g: _fits(rows, ny, g) for g in (ELASTIC, PLASTIC)}
