@@ -7,9 +7,10 @@ the force evaluations and seconds each relaxation method needs for one compressi
 its damping and time step, to the same tolerance.
 
 The compressed state is made by compressing with the plates at one speed for every size and
-relaxing (so it is settled: no residual motion inflates the neighbour rebuilds), and is
-cached under ``/tmp`` per version of the engine sources (``--no-cache`` rebuilds it; the
-50 k-node state takes about 10 minutes).
+relaxing (the 1 k and 10 k states come to rest; the 50 k one does not, see ``_compress``: each
+line prints the rebuilds and the largest node speed), and is cached under ``/tmp`` per
+version of the engine sources (``--no-cache`` rebuilds it; the 50 k-node state takes about
+15 minutes).
 Timings are the best of three repeats.
 Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
 """
@@ -48,8 +49,10 @@ def _compress(sim, gamma):
     """Dynamic compression with both plates at ``PLATE_SPEED`` (every size is then compressed at
     the same inertial number, so the packings, and the contacts per node, compare), then a
     relaxation to equilibrium (dynamic relaxation; for the 50 k-node network preconditioned
-    and capped at 30 k evaluations, which leaves it settled enough that no node moves through
-    half the skin in the timed steps: the benchmark prints the rebuilds)."""
+    and capped at 30 k evaluations). The 50 k packing is not at rest after it: its shear bands
+    still collapse near the floor and the sample still rises (100 k more iterations of dynamic
+    relaxation did not end that, session 15), so its timed steps move nodes through the skin;
+    the benchmark prints each state's rebuilds and largest node speed."""
     L0 = sim.network.width
     for p, s in zip(sim.plates, (1, -1)):
         p.velocity[:] = (s * PLATE_SPEED, 0.0)

@@ -137,13 +137,14 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
     release and re-compression (the erase check), plastic P1, and the plastic P2 again with
     mu = 0."""
     from spongemem.demo import GEOMETRY_NOTE, MOTION_NOTE, demo_config
-    from spongemem.studies import shipped_tables
+    from spongemem.studies import copy_shipped_figures, shipped_tables
 
     if seed < 0:
         _fail(f"--seed: must be an integer >= 0, got {seed}", 2)
     _execute(demo_config(quick=quick, seed=seed), out, "demo",
              appendix="## The demo's geometry, its motion and the parameter studies\n\n"
              + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())
+    copy_shipped_figures(out)        # the report links them
 
 
 @app.command()

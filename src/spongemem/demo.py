@@ -360,10 +360,16 @@ motion, one cycle to 2 l, five network seeds (table below, session 15):
   over about a cell; in the plastic state either the punch cuts into the packing and the
   surface beside it barely moves (A = 0.07-0.18 I_c on seeds 2, 4, 5, where the dent stays:
   I_d/I_c = 0.08-0.43), or the top layer is dragged down with it over a short distance (A =
-  0.59-0.85 I_c, D_free 0.18-0.41 mm, seeds 1 and 3).
+  0.59-0.85 I_c, D_free 0.18-0.41 mm, seeds 1 and 3). The paper-form D measures how sharply
+  the surface leaves the punch's edge; further out the plastic surface is not quiet: more
+  than 2 l from the edge it lies 0.15-0.39 I (RMS) off the reference on 4 of 5 seeds (up
+  and down: the packing beside the punch rearranges, seed 1 ends 0.35 I_c above the
+  reference under the punch), the elastic one 0.08-0.12 I, mostly the tail of its decay
+  (figure below: h/I against x, the paper's fig. 4c).
 - **28 x 5 (H = 3.75 mm at gamma = 0.1): no ordering.** A layer 6.5 times wider than high
   responds as a whole: at gamma = 0.1 two of five samples had arched off the floor (H = 4.75
-  and 5.26 mm, D = 4.6-5.7 mm, the whole layer bending), and every cycle left the surface
+  and 5.26 mm, D = 4.6-5.7 mm, the whole layer bending; 0.49-0.54 I RMS beyond 2 l), and
+  every cycle left the surface
   above the reference (I_d/I_c down to -0.13, in the elastic state too); at 0.6 the
   surface ended 0.02-0.36 I_c above the reference after every cycle and D scattered from
   0.006 to 1.8 mm (median 0.70, against 0.21 elastic). Three of five seeds have less than 5 D

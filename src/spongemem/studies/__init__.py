@@ -13,15 +13,33 @@ from importlib import resources
 import numpy as np
 
 
+STUDIES = ("seeds", "grip", "localisation", "motion", "return_point", "dissipation")
+
+
 def shipped_tables() -> str:
-    """The shipped study tables (Markdown), headings demoted to fit into a report."""
+    """The shipped study tables (Markdown), headings demoted to fit into a report; a study's
+    figure (``results/NAME.png``) is linked as ``plots/study_NAME.png``
+    (:func:`copy_shipped_figures` puts it there)."""
     parts = []
-    for name in ("seeds.md", "grip.md", "localisation.md", "motion.md", "return_point.md",
-                 "dissipation.md"):
-        p = resources.files(__package__) / "results" / name
+    for name in STUDIES:
+        p = resources.files(__package__) / "results" / f"{name}.md"
         if p.is_file():
             parts.append(p.read_text().replace("# ", "### ", 1))
+            if (resources.files(__package__) / "results" / f"{name}.png").is_file():
+                parts.append(f"![study_{name}](plots/study_{name}.png)")
     return "\n\n".join(parts)
+
+
+def copy_shipped_figures(run_dir) -> None:
+    """Copy the shipped study figures into ``run_dir/plots`` as ``study_NAME.png``."""
+    from pathlib import Path
+
+    dest = Path(run_dir) / "plots"
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in STUDIES:
+        p = resources.files(__package__) / "results" / f"{name}.png"
+        if p.is_file():
+            (dest / f"study_{name}.png").write_bytes(p.read_bytes())
 
 
 def by_motion(rows, motions, value, status_col=4):
@@ -36,11 +54,11 @@ def by_motion(rows, motions, value, status_col=4):
     return out
 
 
-def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer=None) -> None:
+def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer=None):
     """The command line the studies share: ``--out DIR`` (default the shipped ``results/``),
     a header with the machine and ``sizes``, one timed Markdown row per item of ``rows`` (an
     iterable of cell-string lists, computed as it is consumed) and ``NAME.md`` written at the
-    end, with the line ``footer(rows)`` appended when given."""
+    end, with the line ``footer(rows)`` appended when given; returns DIR."""
     import argparse
     import os
     from pathlib import Path
@@ -65,3 +83,4 @@ def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer
         text += ["", footer(done)]
     (args.out / f"{name}.md").write_text("\n".join(text) + "\n")
     print(f"wrote {args.out / f'{name}.md'}")
+    return args.out

@@ -8,15 +8,18 @@ mm: at gamma = 0.6 the free surface beside the punch is 3.8 mm), 5 and 8 cells h
 cycle to I_c = 2 l at gamma = 0.1 and at 0.6 (rod-rod, plate and floor mu = 0.5), five
 network seeds. D from h = I exp(-x/D) at the deepest point (the paper's form) and from a
 free amplitude, with standard errors; the sample height H (mean of the surface before the
-indentation), D / H, and the free surface beside the punch in units of D. The two heights
+indentation), D / H, the free surface beside the punch in units of D, and the RMS of h/I
+more than 2 l from the punch's edge (how much the surface moves away from the dent; h > 0
+is below the reference). The two heights
 test where D comes from: a decay set by the cells (open cells collapsing under the punch)
 does not change with H, one set by the layer spreading the load over its thickness (a
 compacted, continuum-like layer on the floor) grows with it. Run::
 
     python -m spongemem.studies.localisation [--out DIR]
 
-It prints the machine and sizes and writes ``localisation.md`` into DIR (default
-the shipped ``results/``).
+It prints the machine and sizes and writes ``localisation.md`` and the profiles at the
+deepest point, ``localisation.png`` (the paper's fig. 4c), into DIR (default the shipped
+``results/``).
 """
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ import tempfile
 
 import numpy as np
 
+from spongemem.analysis.observables import dent_profile
 from spongemem.demo import ELASTIC, PLASTIC, demo_dict
 from spongemem.protocol import parse_config, run_config
 from spongemem.studies import run_study
@@ -32,6 +36,7 @@ from spongemem.results.rundir import load_run
 
 L = 5e-4
 NX, HEIGHTS, PUNCH, SEEDS = 28, (5, 8), 4 * L, (1, 2, 3, 4, 5)
+PROFILES = []       # (ny, gamma, seed, distance (m), h / I, D (m)) of every run, for figure()
 
 
 def state(ny, gamma, seed, work):
@@ -45,11 +50,49 @@ def state(ny, gamma, seed, work):
     d["steps"] = [{"type": "compress", "gamma": gamma}, {"type": "indent", "depth": 2 * L},
                   {"type": "withdraw"}]
     run_config(parse_config(d), work)
-    cyc = load_run(work)["cycles"]
+    run = load_run(work)
+    cyc = run["cycles"]
     c = {k: float(cyc[k][0]) for k in ("I_c", "I_d_surface", "D", "D_err", "D_free", "A_free")}
     H = float(np.nanmean(cyc["reference"][0]))
     L0 = NX * 3 ** 0.5 * L
+    dist, h = dent_profile(run["x"], cyc["reference"][0] - cyc["profile_max"][0], cyc["x"][0],
+                           cyc["half_width"][0])
+    PROFILES.append((ny, gamma, seed, dist, h / c["I_c"], c["D"]))
+    # how much the surface moves away from the dent (more than 2 l from the punch's edge)
+    c["far"] = float(np.sqrt(np.mean((h[dist > 2 * L] / c["I_c"]) ** 2)))
     return c, H, 0.5 * L0 * (1 - gamma) - 0.5 * PUNCH
+
+
+def figure(path) -> None:
+    """h/I against the distance from the punch's edge at the deepest point, every seed, one
+    panel per sample height, with the paper-form fits (the paper's fig. 4c)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(HEIGHTS), figsize=(3.4 * len(HEIGHTS), 2.8), sharey=True)
+    for ax, ny in zip(np.atleast_1d(axes), HEIGHTS):
+        for q, g in enumerate((ELASTIC, PLASTIC)):
+            color = ("C0", "C3")[q]
+            for my_ny, my_g, seed, dist, hI, D in PROFILES:
+                if my_ny != ny or my_g != g:
+                    continue
+                o = np.argsort(dist)
+                ax.plot(dist[o] * 1e3, hI[o], ".", ms=2, color=color, alpha=0.6)
+                if np.isfinite(D):
+                    xs = np.linspace(0.0, 3e-3, 60)
+                    ax.plot(xs * 1e3, np.exp(-xs / D), lw=0.6, color=color, alpha=0.8)
+            ax.plot([], [], ".", color=color, label=f"$\\gamma$ = {g:.1f}")
+        ax.set_xlim(0, 3.0)
+        ax.set_ylim(-0.6, 1.1)
+        ax.axhline(0.0, color="0.6", lw=0.5)
+        ax.set_title(f"{NX} x {ny} cells", fontsize=9)
+        ax.set_xlabel("x from the punch's edge (mm)")
+    np.atleast_1d(axes)[0].set_ylabel("h / I at the deepest point")
+    np.atleast_1d(axes)[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
 
 
 def _rows():
@@ -62,7 +105,7 @@ def _rows():
                        f"{c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f}",
                        f"{c['D_free'] * 1e3:.3f}", f"{c['A_free'] / c['I_c']:.2f}",
                        f"{c['I_d_surface'] / c['I_c']:.3f}", f"{H * 1e3:.2f}",
-                       f"{c['D'] / H:.3f}", f"{free / c['D']:.1f}"]
+                       f"{c['D'] / H:.3f}", f"{free / c['D']:.1f}", f"{c['far']:.2f}"]
 
 
 def _fits(rows, ny, g):
@@ -114,11 +157,14 @@ def _footer(rows):
 
 
 def main():
-    run_study(__doc__, "localisation", "Dent localisation study",
+    out = run_study(__doc__, "localisation", "Dent localisation study",
               f"{NX} x {HEIGHTS} honeycombs, l = {L} m, r/l = 0.16, flat punch 4 l, I_c = 2 l, "
               f"seeds {list(SEEDS)}",
               ["sample", "gamma", "seed", "D paper form (mm)", "D free amplitude (mm)", "A / I_c",
-               "I_d/I_c", "H (mm)", "D / H", "free surface / D"], _rows(), footer=_footer)
+               "I_d/I_c", "H (mm)", "D / H", "free surface / D", "RMS h/I beyond 2 l"], _rows(),
+              footer=_footer)
+    figure(out / "localisation.png")
+    print(f"wrote {out / 'localisation.png'}")
 
 
 if __name__ == "__main__":
