@@ -233,8 +233,7 @@ and 9 on none (in sessions 11 and 12 claim 5 on one):
   errors on seed 2 (0.21 +- 0.04 against 0.32 +- 0.03 mm), within them on seed 3; on seed
   1 (0.17 against 0.31 +- 0.03 mm) one erase-check profile leaves its D unconstrained, which
   the claim counts as no evidence (its error enters the mean's). The localisation study
-  below measures D on samples wide enough: on 28 x 8 the plastic D is the smaller on 4 of 5
-  seeds by more than the errors (claim 7 section).
+  below measures D on samples wide enough, which do not stay on the floor (claim 7 section).
 - **Claim 3** fails on seeds 2 and 3 because the frictionless packing keeps dents as large
   as the frictional ones, and what holds them is the plates' and floor's friction: in
   session 8 the same control (rod-rod mu = 0, compressed to 0.6) with every body's friction
@@ -346,44 +345,55 @@ point, off by 0.5 mN on 3.9 mN, turned the fluctuation correlation from 0.99 to 
 ### Localisation (claim 7)
 
 The demo's sample is too narrow to measure D (1.6-1.9 D of free surface beside the punch at
-gamma = 0.6, against the 5 D the claim asks for), so its claims table says "fails" and the
-localisation study measures it on samples 28 cells wide (L0 = 24.2 mm, 3.8 mm of free
-surface beside the punch at gamma = 0.6), 5 and 8 cells high, with the demo's punch and
-motion, one cycle to 2 l, five network seeds (table below, session 15):
+gamma = 0.6, against the 5 D the claim asks for), so its claims table says "fails (too narrow
+a sample to tell)". The localisation study measures D on samples 28 cells wide (L0 = 24.2
+mm, 3.8 mm of free surface beside the punch at gamma = 0.6), 5 and 8 cells high, with the
+demo's punch and motion, one cycle to 2 l, five network seeds (table and figure below,
+session 15); a throwaway run repeated the 28 x 8 cycles quasi-statically. What they show:
+the wide samples do not stay on the floor, so they do not test claim 7 either.
 
-- **28 x 8 (H = 6.2 mm at gamma = 0.1, 7.2-8.2 mm at 0.6): the paper's ordering.** Paper-form
-  D = 0.34-0.69 mm (median 0.40) in the elastic state and 0.013-0.22 mm (median 0.071) in
-  the plastic one, with 14-290 D of free surface: smaller by more than the two fits' errors
-  on 4 of 5 seeds (on the fifth the plastic fit does not constrain D: 0.013 +- 1.27 mm). The
-  free-amplitude fits agree on 4 of 5 (plastic 0.18-1.1 mm against elastic 0.92-1.6 mm). In
-  the elastic state the surface beside the punch follows it to A = 0.42-0.52 I_c and decays
-  over about a cell; in the plastic state either the punch cuts into the packing and the
-  surface beside it barely moves (A = 0.07-0.18 I_c on seeds 2, 4, 5, where the dent stays:
-  I_d/I_c = 0.08-0.43), or the top layer is dragged down with it over a short distance (A =
-  0.59-0.85 I_c, D_free 0.18-0.41 mm, seeds 1 and 3). The paper-form D measures how sharply
-  the surface leaves the punch's edge; further out the plastic surface is not quiet: more
-  than 2 l from the edge it lies 0.15-0.39 I (RMS) off the reference on 4 of 5 seeds (up
-  and down: the packing beside the punch rearranges, seed 1 ends 0.35 I_c above the
-  reference under the punch), the elastic one 0.08-0.12 I, mostly the tail of its decay
-  (figure below: h/I against x, the paper's fig. 4c).
-- **28 x 5 (H = 3.75 mm at gamma = 0.1): no ordering.** A layer 6.5 times wider than high
-  responds as a whole: at gamma = 0.1 two of five samples had arched off the floor (H = 4.75
-  and 5.26 mm, D = 4.6-5.7 mm, the whole layer bending; 0.49-0.54 I RMS beyond 2 l), and
-  every cycle left the surface
-  above the reference (I_d/I_c down to -0.13, in the elastic state too); at 0.6 the
-  surface ended 0.02-0.36 I_c above the reference after every cycle and D scattered from
-  0.006 to 1.8 mm (median 0.70, against 0.21 elastic). Three of five seeds have less than 5 D
-  of free surface in one state.
+- **28 x 8 at the demo's rate: the paper's ordering, on an arched sample.** Paper-form D =
+  0.34-0.69 mm (median 0.40) in the elastic state and 0.013-0.22 mm (median 0.071) in the
+  plastic one, with 14-290 D of free surface: smaller by more than the two fits' errors on 4
+  of 5 seeds (on the fifth the plastic fit does not constrain D: 0.013 +- 1.27 mm); the
+  free-amplitude fits agree on 4 of 5. But at gamma = 0.6 the sample has arched: its
+  underside stands 0.46-2.0 mm (1-4 l) above the floor somewhere along its width (floor gap
+  column; seed 1 over a cavity under the middle, where the punch comes down), against
+  0.06-0.21 mm at gamma = 0.1. Further from the punch the plastic surface is not quiet: more
+  than 2 l from its edge it lies 0.15-0.39 I (RMS) off the reference on 4 of 5 seeds, up and
+  down, the elastic one 0.08-0.12 I, mostly the tail of its decay.
+- **28 x 8 quasi-statically: the reverse ordering, on a floating sample.** Compressed
+  quasi-statically to 0.6 the sample is squeezed upward between the plates and held there by
+  their friction: H = 15.5-15.9 mm (7.2-8.2 mm at the rate; turning the inclined walls upright
+  alone would give about 9 mm), its whole underside 4.9-5.3 mm above the floor. Plastic D =
+  1.0-1.2 mm on all five seeds (A = 0.57-0.86 I_c, I_d/I_c = 0.05-0.09, 3.2-3.8 D of free
+  surface), elastic D = 0.08-0.40 mm (A = 0.26-0.39 I_c): the plastic dent is the wider.
+- **28 x 5 at the rate: no ordering, a bending layer.** A layer 6.5 times wider than high
+  arches already at gamma = 0.1 on two of five seeds (floor gaps 2.3 and 3.1 mm, against
+  0.04-0.21 mm on the others; seed 3's surface 3.4 mm high at the plates and 6.0 mm in the
+  middle before the punch came down; D = 4.6-5.7 mm, the whole layer bending), and on all
+  five at 0.6 (floor gaps 1.5-2.3 mm); every cycle left the surface above the reference
+  (I_d/I_c down to -0.13 at 0.1, -0.02 to -0.36 at 0.6), and D scattered from 0.006 to 1.8 mm
+  (median 0.70, against 0.21 elastic).
 - **Earlier, narrower samples.** On 16 x 5 (sessions 9-14, 2.4-8.8 D of free surface at 0.6)
   the plastic D was 0.20, 0.49 and 0.73 mm against 0.25 +- 0.02 mm elastic, and
   quasi-statically (16 x 5, seeds 1 and 2, before session 8) the surface beside the punch
-  followed it down (A = 0.62-0.72 I_c): the same thin-layer response as on 28 x 5.
+  followed it down (A = 0.62-0.72 I_c). The demo's 10 x 5 sample compressed to 0.6 at the
+  rate rests on the floor in the middle, under the punch, and its underside stands up to 0.40
+  mm above the floor beside the left plate (lowest underside per 1 mm band: 0.40, 0.18, 0,
+  0.09 mm; 0.53 mm somewhere along it quasi-statically); its surface rises from 3.75 mm to
+  4.4 mm (rate) and 4.9 mm (quasi-statically).
 
-So the simulation reproduces D(plastic) < D(elastic) where the sample is both wide (>= 5 D of
-free surface) and not much wider than high, as the paper's 10 cm cube is; a thin 2D layer
-between plates bends and arches as a whole, and that, not the dent, sets its profile. The
-elastic D grows with the height (median 0.21 mm at H = 3.75 mm, 0.40 mm at 6.2 mm), as for
-a layer spreading the punch's load over its thickness; the plastic one does not. The study
-costs about 9 minutes (`python -m spongemem.studies.localisation`); the demo keeps its
-narrow 10 x 5 sample for its two-minute budget.
+Why the simulation differs: a regular honeycomb has Poisson's ratio +1, so compressed
+between plates it grows upward, and once the sample is much wider than its plates' friction
+can hold flat it buckles as a layer or is squeezed up off the floor (its weight is small
+against the plates' friction at mu = 0.5). The paper's sponge gets shorter when compressed
+(SI: a negative Poisson's ratio) and keeps sitting on the table. So in this 2D honeycomb the
+surface profile of a sample wide enough to measure D is that of an arched or floating
+layer, whose ordering depends on how it was compressed; the narrow demo sample stays on the
+floor under the punch but leaves no room to measure it. A network whose Poisson's ratio is small or
+negative (a re-entrant honeycomb, a Voronoi network) on a sample of the paper's proportions
+would be the test; it was not run. The study costs about 9 minutes
+(`python -m spongemem.studies.localisation`); the quasi-static repeat about 25 minutes
+(`state(8, gamma, seed, work, mode="quasistatic")` of that module, seeds 1-5).
 """

@@ -10,7 +10,9 @@ network seeds. D from h = I exp(-x/D) at the deepest point (the paper's form) an
 free amplitude, with standard errors; the sample height H (mean of the surface before the
 indentation), D / H, the free surface beside the punch in units of D, and the RMS of h/I
 more than 2 l from the punch's edge (how much the surface moves away from the dent; h > 0
-is below the reference). The two heights
+is below the reference), and the floor gap after the cycle: the largest height of the
+sample's underside above the floor (:func:`floor_gap`; a sample squeezed upward between the
+plates arches or lifts off the floor). The two heights
 test where D comes from: a decay set by the cells (open cells collapsing under the punch)
 does not change with H, one set by the layer spreading the load over its thickness (a
 compacted, continuum-like layer on the floor) grows with it. Run::
@@ -30,7 +32,8 @@ import numpy as np
 
 from spongemem.analysis.observables import dent_profile
 from spongemem.demo import ELASTIC, PLASTIC, demo_dict
-from spongemem.protocol import parse_config, run_config
+from spongemem.protocol import parse_config
+from spongemem.protocol.runner import make_runner
 from spongemem.studies import run_study
 from spongemem.results.rundir import load_run
 
@@ -39,17 +42,19 @@ NX, HEIGHTS, PUNCH, SEEDS = 28, (5, 8), 4 * L, (1, 2, 3, 4, 5)
 PROFILES = []       # (ny, gamma, seed, distance (m), h / I, D (m)) of every run, for figure()
 
 
-def state(ny, gamma, seed, work):
-    """One cycle to 2 l at ``gamma`` on the NX x ``ny`` sample: the cycle's observables, the
-    sample height (m) before the indentation and the free surface (m) between the punch's
-    edge and the nearer plate."""
+def state(ny, gamma, seed, work, mode="rate"):
+    """One cycle to 2 l at ``gamma`` on the NX x ``ny`` sample (``mode``: how the bodies move,
+    the demo's rate or quasistatic): the cycle's observables, the sample height (m) before the
+    indentation and the free surface (m) between the punch's edge and the nearer plate."""
     d = demo_dict()
+    d["solver"]["mode"] = mode
     d["network"].update(nx=NX, ny=ny, seed=seed)
     d["indenters"][0]["width"] = PUNCH
     d["output"].update(samples_per_rod=4, snapshots=False)
     d["steps"] = [{"type": "compress", "gamma": gamma}, {"type": "indent", "depth": 2 * L},
                   {"type": "withdraw"}]
-    run_config(parse_config(d), work)
+    runner = make_runner(parse_config(d), work)
+    runner.run()
     run = load_run(work)
     cyc = run["cycles"]
     c = {k: float(cyc[k][0]) for k in ("I_c", "I_d_surface", "D", "D_err", "D_free", "A_free")}
@@ -60,7 +65,27 @@ def state(ny, gamma, seed, work):
     PROFILES.append((ny, gamma, seed, dist, h / c["I_c"], c["D"]))
     # how much the surface moves away from the dent (more than 2 l from the punch's edge)
     c["far"] = float(np.sqrt(np.mean((h[dist > 2 * L] / c["I_c"]) ** 2)))
+    c["gap"] = floor_gap(runner.sim.x, runner.sim.model.node_r)
     return c, H, 0.5 * L0 * (1 - gamma) - 0.5 * PUNCH
+
+
+def floor_gap(x, node_r, band=2 * L) -> float:
+    """The largest gap (m) between the floor (y = 0) and the sample's underside: over bands of
+    width ``band`` across the sample (wider than a cell, sqrt(3) l, so that every band of a
+    sample on the floor holds one of its bottom nodes), the lowest rod surface in each, their
+    maximum. Zero for a sample that rests on the floor along its whole width.
+
+    Examples
+    --------
+    >>> x = np.array([[0.0, 1e-4], [1e-3, 5e-4], [2e-3, 1e-4]])    # m: the middle one lifted
+    >>> round(floor_gap(x, np.full(3, 1e-4), band=1e-3) * 1e3, 9)
+    0.4
+    """
+    lo = x[:, 1] - node_r
+    k = np.floor((x[:, 0] - x[:, 0].min()) / band).astype(int)
+    under = np.full(k.max() + 1, np.inf)
+    np.minimum.at(under, k, lo)
+    return float(max(np.max(under[np.isfinite(under)]), 0.0))
 
 
 def figure(path) -> None:
@@ -105,7 +130,8 @@ def _rows():
                        f"{c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f}",
                        f"{c['D_free'] * 1e3:.3f}", f"{c['A_free'] / c['I_c']:.2f}",
                        f"{c['I_d_surface'] / c['I_c']:.3f}", f"{H * 1e3:.2f}",
-                       f"{c['D'] / H:.3f}", f"{free / c['D']:.1f}", f"{c['far']:.2f}"]
+                       f"{c['D'] / H:.3f}", f"{free / c['D']:.1f}", f"{c['far']:.2f}",
+                       f"{c['gap'] * 1e3:.2f}"]
 
 
 def _fits(rows, ny, g):
@@ -139,6 +165,10 @@ def _footer(rows):
                 sd = D.std(ddof=1) if D.size > 1 else 0.0
                 out.append(f"{NX} x {ny}, gamma = {g:.2f}: D = {D.mean():.3f} +- {sd:.3f} mm "
                            f"(mean +- sd over {D.size} seeds; median {np.median(D):.3f} mm)")
+            gaps = [float(r[11]) for r in rows if len(r) > 11 and r[0] == f"{NX} x {ny}"
+                    and r[1] == f"{g:.2f}"]
+            if gaps:
+                out[-1] += f", floor gap {min(gaps):.2f}-{max(gaps):.2f} mm"
         if (ny, ELASTIC) in means and (ny, PLASTIC) in means:
             both = [s for s in sorted(set(fits[ELASTIC]) & set(fits[PLASTIC]))
                     if min(fits[ELASTIC][s][2], fits[PLASTIC][s][2]) >= 5.0]
@@ -161,7 +191,8 @@ def main():
               f"{NX} x {HEIGHTS} honeycombs, l = {L} m, r/l = 0.16, flat punch 4 l, I_c = 2 l, "
               f"seeds {list(SEEDS)}",
               ["sample", "gamma", "seed", "D paper form (mm)", "D free amplitude (mm)", "A / I_c",
-               "I_d/I_c", "H (mm)", "D / H", "free surface / D", "RMS h/I beyond 2 l"], _rows(),
+               "I_d/I_c", "H (mm)", "D / H", "free surface / D", "RMS h/I beyond 2 l",
+               "floor gap (mm)"], _rows(),
               footer=_footer)
     figure(out / "localisation.png")
     print(f"wrote {out / 'localisation.png'}")
