@@ -350,16 +350,18 @@ a sample to tell)". The localisation study measures D on samples 28 cells wide (
 mm, 3.8 mm of free surface beside the punch at gamma = 0.6), 5 and 8 cells high, with the
 demo's punch and motion, one cycle to 2 l, five network seeds (table and figure below,
 session 15); a throwaway run repeated the 28 x 8 cycles quasi-statically. What they show:
-the wide samples do not stay on the floor, so they do not test claim 7 either.
+at the demo's rate the 28 x 8 sample gives the paper's ordering; quasi-statically the same
+sample is squeezed up off the floor and gives the reverse; a thinner one bends as a layer.
 
-- **28 x 8 at the demo's rate: the paper's ordering, on an arched sample.** Paper-form D =
+- **28 x 8 at the demo's rate: the paper's ordering.** Paper-form D =
   0.34-0.69 mm (median 0.40) in the elastic state and 0.013-0.22 mm (median 0.071) in the
   plastic one, with 14-290 D of free surface: smaller by more than the two fits' errors on 4
   of 5 seeds (on the fifth the plastic fit does not constrain D: 0.013 +- 1.27 mm); the
-  free-amplitude fits agree on 4 of 5. But at gamma = 0.6 the sample has arched: its
-  underside stands 0.46-2.0 mm (1-4 l) above the floor somewhere along its width (floor gap
-  column; seed 1 over a cavity under the middle, where the punch comes down), against
-  0.06-0.21 mm at gamma = 0.1. Further from the punch the plastic surface is not quiet: more
+  free-amplitude fits agree on 4 of 5. At gamma = 0.6 the sample's underside stands
+  0.46-2.0 mm (1-4 l) above the floor somewhere along its width (floor gap column; seed 1
+  over a cavity under the middle, where the punch comes down), against 0.06-0.21 mm at
+  gamma = 0.1; the demo's own 10 x 5 sample, compressed at the rate, has 0.40, 0.40 and 1.05
+  mm on seeds 1-3 (16 x 5: 0.52-0.74 mm, 10 x 8: 0.11-0.58 mm). Further from the punch the plastic surface is not quiet: more
   than 2 l from its edge it lies 0.15-0.39 I (RMS) off the reference on 4 of 5 seeds, up and
   down, the elastic one 0.08-0.12 I, mostly the tail of its decay.
 - **28 x 8 quasi-statically: the reverse ordering, on a floating sample.** Compressed
@@ -384,14 +386,15 @@ the wide samples do not stay on the floor, so they do not test claim 7 either.
   0.09 mm; 0.53 mm somewhere along it quasi-statically); its surface rises from 3.75 mm to
   4.4 mm (rate) and 4.9 mm (quasi-statically).
 
-Why the simulation differs: a regular honeycomb has Poisson's ratio +1, so compressed
-between plates it grows upward, and once the sample is much wider than its plates' friction
-can hold flat it buckles as a layer or is squeezed up off the floor (its weight is small
-against the plates' friction at mu = 0.5). The paper's sponge gets shorter when compressed
-(SI: a negative Poisson's ratio) and keeps sitting on the table. So in this 2D honeycomb the
-surface profile of a sample wide enough to measure D is that of an arched or floating
-layer, whose ordering depends on how it was compressed; the narrow demo sample stays on the
-floor under the punch but leaves no room to measure it. A network whose Poisson's ratio is small or
+So the paper's ordering appears in the simulation at the demo's rate on a sample wide and
+high enough (28 x 8, 4 of 5 seeds), and not in general: why the quasi-static and the thin
+samples differ is that a regular honeycomb has Poisson's ratio +1. Compressed between plates
+it grows upward, and a wide sample buckles as a layer or is squeezed up off the floor (its
+weight is small against the plates' friction at mu = 0.5). The paper's sponge gets shorter
+when compressed (SI: a negative Poisson's ratio) and keeps sitting on the table. In this 2D
+honeycomb the profile of a wide sample is then that of an arched or floating layer, whose
+ordering depends on how it was compressed; the narrow demo sample leaves no room to measure
+it. A network whose Poisson's ratio is small or
 negative (a re-entrant honeycomb, a Voronoi network) on a sample of the paper's proportions
 would be the test; it was not run. The study costs about 9 minutes
 (`python -m spongemem.studies.localisation`); the quasi-static repeat about 25 minutes
