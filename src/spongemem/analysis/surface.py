@@ -119,3 +119,23 @@ def footprint_half_width(shape: str, size: float, depth: float) -> float:
     R = 0.5 * size
     d = min(max(depth, 0.0), R)
     return math.sqrt(max(R * R - (R - d) ** 2, 0.0))
+
+
+def floor_gap(x: np.ndarray, node_r: np.ndarray, band: float) -> float:
+    """The largest gap (m) between the floor (y = 0) and the sample's underside: over bands
+    of width ``band`` (m) across the sample, the lowest rod surface in each, their maximum.
+    Zero for a sample that rests on the floor along its whole width; choose ``band`` wider
+    than a cell, so that every band of a sample on the floor holds one of its bottom nodes (a
+    compressed sample lifts by arching, or floats between frictional plates).
+
+    Examples
+    --------
+    >>> x = np.array([[0.0, 1e-4], [1e-3, 5e-4], [2e-3, 1e-4]])    # m: the middle one lifted
+    >>> round(floor_gap(x, np.full(3, 1e-4), band=1e-3) * 1e3, 9)
+    0.4
+    """
+    lo = x[:, 1] - node_r
+    k = np.floor((x[:, 0] - x[:, 0].min()) / band).astype(int)
+    under = np.full(k.max() + 1, np.inf)
+    np.minimum.at(under, k, lo)
+    return float(max(np.max(under[np.isfinite(under)]), 0.0))

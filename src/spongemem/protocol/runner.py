@@ -26,7 +26,8 @@ import numpy as np
 
 from spongemem.analysis.observables import (compression_observables, cycle_observables,
                                             dent_profile, fit_decay)
-from spongemem.analysis.surface import first_contact_height, footprint_half_width, surface_profile
+from spongemem.analysis.surface import (first_contact_height, floor_gap, footprint_half_width,
+                                        surface_profile)
 from spongemem.engine import Contact, Floor, Indenter, Plate, Simulation
 from spongemem.errors import InputError
 from spongemem.protocol import config as C
@@ -294,7 +295,8 @@ class Runner:
         phi = np.bincount(band, weights=area, minlength=PACKING_BANDS)[:PACKING_BANDS]
         width = self.sim.plates[1].position[0] - self.sim.plates[0].position[0]
         self.writer.packing({"gamma": gamma, "phi": phi / (dh * width), "surface": self.profile(),
-                             "bottom": float(np.min(x[:, 1] - md.node_r))})
+                             "bottom": float(np.min(x[:, 1] - md.node_r)),
+                             "floor_gap": floor_gap(x, md.node_r, 2.0 * self.l)})
 
     GRAVITY_BOOST = 100.0    # settling a released sample: x gravity for the numerical free fall
 

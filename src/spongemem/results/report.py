@@ -87,7 +87,9 @@ def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
         top = int(np.max(np.nonzero(phi > 0)[0])) if np.any(phi > 0) else 0
         lines += [f"Packing after the compression to gamma = {pk['gamma'][k]:.2f} (rod area "
                   f"fraction per height band of H0/8, floor first; lowest rod surface "
-                  f"{_mm(float(pk['bottom'][k]))} mm above the floor):", "",
+                  f"{_mm(float(pk['bottom'][k]))} mm above the floor"
+                  + (f", the underside at most {_mm(float(pk['floor_gap'][k]))} mm above it over "
+                     "bands of 2 l" if "floor_gap" in pk else "") + "):", "",
                   " | ".join(f"{v:.2f}" for v in phi[:top + 1]), ""]
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]

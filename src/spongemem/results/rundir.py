@@ -105,6 +105,8 @@ def packing_columns(B: int) -> dict:
                  "rod area fraction per height band (bands of H0 / 8 from the floor)"),
         "surface": c((B,), ("compression", "x"), "m", "top-surface height h(x) after compression"),
         "bottom": c((), ("compression",), "m", "lowest rod surface above the floor"),
+        "floor_gap": c((), ("compression",), "m", "largest height of the sample's underside "
+                       "above the floor, over bands of 2 rod lengths"),
     }
 
 

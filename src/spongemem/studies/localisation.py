@@ -11,8 +11,9 @@ free amplitude, with standard errors; the sample height H (mean of the surface b
 indentation), D / H, the free surface beside the punch in units of D, and the RMS of h/I
 more than 2 l from the punch's edge (how much the surface moves away from the dent; h > 0
 is below the reference), and the floor gap after the cycle: the largest height of the
-sample's underside above the floor (:func:`floor_gap`; a sample squeezed upward between the
-plates arches or lifts off the floor). The two heights
+sample's underside above the floor over bands of 2 l
+(:func:`~spongemem.analysis.surface.floor_gap`; a sample squeezed upward between the plates
+arches or lifts off the floor). The two heights
 test where D comes from: a decay set by the cells (open cells collapsing under the punch)
 does not change with H, one set by the layer spreading the load over its thickness (a
 compacted, continuum-like layer on the floor) grows with it. Run::
@@ -31,6 +32,7 @@ import tempfile
 import numpy as np
 
 from spongemem.analysis.observables import dent_profile
+from spongemem.analysis.surface import floor_gap
 from spongemem.demo import ELASTIC, PLASTIC, demo_dict
 from spongemem.protocol import parse_config
 from spongemem.protocol.runner import make_runner
@@ -65,27 +67,8 @@ def state(ny, gamma, seed, work, mode="rate"):
     PROFILES.append((ny, gamma, seed, dist, h / c["I_c"], c["D"]))
     # how much the surface moves away from the dent (more than 2 l from the punch's edge)
     c["far"] = float(np.sqrt(np.mean((h[dist > 2 * L] / c["I_c"]) ** 2)))
-    c["gap"] = floor_gap(runner.sim.x, runner.sim.model.node_r)
+    c["gap"] = floor_gap(runner.sim.x, runner.sim.model.node_r, band=2 * L)
     return c, H, 0.5 * L0 * (1 - gamma) - 0.5 * PUNCH
-
-
-def floor_gap(x, node_r, band=2 * L) -> float:
-    """The largest gap (m) between the floor (y = 0) and the sample's underside: over bands of
-    width ``band`` across the sample (wider than a cell, sqrt(3) l, so that every band of a
-    sample on the floor holds one of its bottom nodes), the lowest rod surface in each, their
-    maximum. Zero for a sample that rests on the floor along its whole width.
-
-    Examples
-    --------
-    >>> x = np.array([[0.0, 1e-4], [1e-3, 5e-4], [2e-3, 1e-4]])    # m: the middle one lifted
-    >>> round(floor_gap(x, np.full(3, 1e-4), band=1e-3) * 1e3, 9)
-    0.4
-    """
-    lo = x[:, 1] - node_r
-    k = np.floor((x[:, 0] - x[:, 0].min()) / band).astype(int)
-    under = np.full(k.max() + 1, np.inf)
-    np.minimum.at(under, k, lo)
-    return float(max(np.max(under[np.isfinite(under)]), 0.0))
 
 
 def figure(path) -> None:
