@@ -394,9 +394,12 @@ weight is small against the plates' friction at mu = 0.5). The paper's sponge ge
 when compressed (SI: a negative Poisson's ratio) and keeps sitting on the table. In this 2D
 honeycomb the profile of a wide sample is then that of an arched or floating layer, whose
 ordering depends on how it was compressed; the narrow demo sample leaves no room to measure
-it. A network whose Poisson's ratio is small or
-negative (a re-entrant honeycomb, a Voronoi network) on a sample of the paper's proportions
-would be the test; it was not run. The study costs about 9 minutes
+it. A Voronoi network is no way out (throwaway probe, one seed, 24.2 x 6.25 mm, r = 80 um,
+the demo's punch): at the rate D = 0.34 +- 0.06 mm elastic against 0.19 +- 0.05 mm plastic
+(floor gap 0.95 mm at 0.6), quasi-statically it floats too (H = 15.3 mm, floor gap 4.6 mm)
+and the plastic D is 0.89 +- 0.12 mm; a 2D isotropic foam also has a Poisson's ratio near
++1. A re-entrant (auxetic) honeycomb on a sample of the paper's proportions would be the
+test; it was not run. The study costs about 9 minutes
 (`python -m spongemem.studies.localisation`); the quasi-static repeat about 25 minutes
 (`state(8, gamma, seed, work, mode="quasistatic")` of that module, seeds 1-5).
 """
