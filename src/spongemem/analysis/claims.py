@@ -260,7 +260,7 @@ def _localisation(r: _Run) -> Claim:
                  f"D elastic {_f(De * 1e3)} +- {_f(ee * 1e3, '{:.2g}')} mm, plastic "
                  f"{_f(Dp * 1e3)} +- {_f(ep * 1e3, '{:.2g}')} mm; free surface >= "
                  f"{_f(min(fe, fp), '{:.1f}')} D"
-                 + ("" if not min(fe, fp) < 5.0 else " (too narrow a sample to tell)"),
+                 + (" (too narrow a sample to tell)" if min(fe, fp) < 5.0 else ""),  # not for NaN
                  "D(plastic) < D(elastic) by more than the standard "
                  "error, with >= 5 D of free surface on each side", _status(ok))
 

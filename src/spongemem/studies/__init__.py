@@ -16,16 +16,21 @@ import numpy as np
 STUDIES = ("seeds", "grip", "localisation", "motion", "return_point", "dissipation")
 
 
+def _shipped(name: str):
+    """The shipped file ``results/NAME`` (an importlib resource)."""
+    return resources.files(__package__) / "results" / name
+
+
 def shipped_tables() -> str:
     """The shipped study tables (Markdown), headings demoted to fit into a report; a study's
     figure (``results/NAME.png``) is linked as ``plots/study_NAME.png``
     (:func:`copy_shipped_figures` puts it there)."""
     parts = []
     for name in STUDIES:
-        p = resources.files(__package__) / "results" / f"{name}.md"
+        p = _shipped(f"{name}.md")
         if p.is_file():
             parts.append(p.read_text().replace("# ", "### ", 1))
-            if (resources.files(__package__) / "results" / f"{name}.png").is_file():
+            if _shipped(f"{name}.png").is_file():
                 parts.append(f"![study_{name}](plots/study_{name}.png)")
     return "\n\n".join(parts)
 
@@ -37,7 +42,7 @@ def copy_shipped_figures(run_dir) -> None:
     dest = Path(run_dir) / "plots"
     dest.mkdir(parents=True, exist_ok=True)
     for name in STUDIES:
-        p = resources.files(__package__) / "results" / f"{name}.png"
+        p = _shipped(f"{name}.png")
         if p.is_file():
             (dest / f"study_{name}.png").write_bytes(p.read_bytes())
 

@@ -79,7 +79,8 @@ def figure(path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(HEIGHTS), figsize=(3.4 * len(HEIGHTS), 2.8), sharey=True)
-    for ax, ny in zip(np.atleast_1d(axes), HEIGHTS):
+    axes = np.atleast_1d(axes)
+    for ax, ny in zip(axes, HEIGHTS):
         for q, g in enumerate((ELASTIC, PLASTIC)):
             color = ("C0", "C3")[q]
             for my_ny, my_g, seed, dist, hI, D in PROFILES:
@@ -96,8 +97,8 @@ def figure(path) -> None:
         ax.axhline(0.0, color="0.6", lw=0.5)
         ax.set_title(f"{NX} x {ny} cells", fontsize=9)
         ax.set_xlabel("x from the punch's edge (mm)")
-    np.atleast_1d(axes)[0].set_ylabel("h / I at the deepest point")
-    np.atleast_1d(axes)[0].legend(fontsize=7)
+    axes[0].set_ylabel("h / I at the deepest point")
+    axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -118,9 +119,11 @@ def _rows():
 
 
 def _fits(rows, ny, g):
-    """{seed: (D, D_err, free surface / D)} (mm, mm, 1) of one sample and state."""
-    return {r[2]: (*(float(v) for v in r[3].split(" +- ")), float(r[9])) for r in rows
-            if r[0] == f"{NX} x {ny}" and r[1] == f"{g:.2f}"}
+    """{seed: (D, D_err, free surface / D, floor gap)} (mm, mm, 1, mm; the gap NaN in rows
+    without that column) of one sample and state."""
+    return {r[2]: (*(float(v) for v in r[3].split(" +- ")), float(r[9]),
+                   float(r[11]) if len(r) > 11 else np.nan)
+            for r in rows if r[0] == f"{NX} x {ny}" and r[1] == f"{g:.2f}"}
 
 
 def _footer(rows):
@@ -138,34 +141,33 @@ def _footer(rows):
     >>> _footer(rows).split("; ")[-1]      # seed 2's plastic fit does not constrain D
     "28 x 8: D(plastic) < D(elastic): yes for the medians (by more than the fits' errors on 1 of 2 seeds)."
     """
-    out, means = [], {}
+    out, medians = [], {}      # medians: robust to a sample that lifted
     for ny in HEIGHTS:
         fits = {g: _fits(rows, ny, g) for g in (ELASTIC, PLASTIC)}
         for g, f in fits.items():
             D = np.array([v[0] for v in f.values()])
             if D.size:
-                means[ny, g] = float(np.median(D))   # robust to a sample that lifted
+                medians[ny, g] = float(np.median(D))
                 sd = D.std(ddof=1) if D.size > 1 else 0.0
                 out.append(f"{NX} x {ny}, gamma = {g:.2f}: D = {D.mean():.3f} +- {sd:.3f} mm "
-                           f"(mean +- sd over {D.size} seeds; median {np.median(D):.3f} mm)")
-            gaps = [float(r[11]) for r in rows if len(r) > 11 and r[0] == f"{NX} x {ny}"
-                    and r[1] == f"{g:.2f}"]
-            if gaps:
-                out[-1] += f", floor gap {min(gaps):.2f}-{max(gaps):.2f} mm"
-        if (ny, ELASTIC) in means and (ny, PLASTIC) in means:
+                           f"(mean +- sd over {D.size} seeds; median {medians[ny, g]:.3f} mm)")
+                gaps = np.array([v[3] for v in f.values()])
+                if np.all(np.isfinite(gaps)):
+                    out[-1] += f", floor gap {gaps.min():.2f}-{gaps.max():.2f} mm"
+        if (ny, ELASTIC) in medians and (ny, PLASTIC) in medians:
             both = [s for s in sorted(set(fits[ELASTIC]) & set(fits[PLASTIC]))
                     if min(fits[ELASTIC][s][2], fits[PLASTIC][s][2]) >= 5.0]
             ok = sum(fits[ELASTIC][s][0] - fits[PLASTIC][s][0]
                      > np.hypot(fits[ELASTIC][s][1], fits[PLASTIC][s][1]) for s in both)
             out.append(f"{NX} x {ny}: D(plastic) < D(elastic): "
-                       + ("yes" if means[ny, PLASTIC] < means[ny, ELASTIC] else "no")
+                       + ("yes" if medians[ny, PLASTIC] < medians[ny, ELASTIC] else "no")
                        + " for the medians"
                        + f" (by more than the fits' errors on {ok} of {len(both)} seeds)")
     lo, hi = HEIGHTS
     for g in (ELASTIC, PLASTIC):
-        if (lo, g) in means and (hi, g) in means:
+        if (lo, g) in medians and (hi, g) in medians:
             out.append(f"gamma = {g:.2f}: median D({NX} x {hi}) / D({NX} x {lo}) = "
-                       f"{means[hi, g] / means[lo, g]:.2f}")
+                       f"{medians[hi, g] / medians[lo, g]:.2f}")
     return "; ".join(out) + "."
 
 
