@@ -4,7 +4,8 @@
   with the discretisation error falling as the segment count doubles;
 - elastica post-buckling P/Pc = 1 + d/(2L) + (9/32)(d/L)^2 (d the inextensible end-shortening);
 - Gibson-Ashby small-strain modulus of a regular honeycomb, E* b = 27.7 EI/l^3 (from
-  E* = 2.31 E_s (t/l)^3 with E_s b t^3/12 = EI), in both orientations, and Poisson's ratio 1.
+  E* = 2.31 E_s (t/l)^3 with E_s b t^3/12 = EI), in both orientations, and Poisson's ratio 1;
+  the same for re-entrant honeycombs, whose Poisson's ratio is negative.
 """
 import math
 
@@ -80,13 +81,17 @@ def test_post_buckling_elastica(method):
         assert abs(P / Pc / _elastica(db) - 1) < 0.005, (d, P / Pc, _elastica(db))
 
 
-def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02):
+def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02, build=None,
+                       pitch=math.sqrt(3), **kw):
     """Small-strain response of a honeycomb squeezed between frictionless plates: the plate
-    nodes are held in x and free in y, the solve is the engine's own tangent stiffness."""
+    nodes are held in x and free in y, the solve is the engine's own tangent stiffness.
+    ``build`` (default :func:`spongemem.honeycomb`) and its keywords ``kw`` make the network;
+    ``pitch`` is the spacing of the axial walls across the load in units of l (orientation
+    "x"). Returns E* b (N/m) in units of EI/l^3 and Poisson's ratio."""
     l = 1e-3
     r = r_over_l * l
-    net = sm.honeycomb(nx, ny, l=l, r=r, segments=segments, orientation=orientation,
-                       material=sm.Material(E=E))
+    net = (build or sm.honeycomb)(nx, ny, l=l, r=r, segments=segments, orientation=orientation,
+                                  material=sm.Material(E=E), **kw)
     sim = Simulation(net, contact=Contact(mu=0.0), floor=None, plates=False, gravity=0.0)
     K = stiffness_matrix(sim)
     X, L0, H, eps = net.nodes, net.width, net.height, 1e-4
@@ -111,7 +116,7 @@ def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02):
         # plate force over the height is the stress of the centre too
         sigma_b = -reac[2 * right].sum() / H
     else:
-        # centre stress from the tension of the centre's axial rods, one per sqrt(3) l
+        # centre stress from the tension of the centre's axial rods, one per pitch * l
         md = sim.model
         x1 = X + u
         seg = md.seg
@@ -120,23 +125,46 @@ def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02):
         axial = ((np.abs(d0[:, 1]) < 1e-9 * l) & (mid[:, 0] > 0.3 * L0) & (mid[:, 0] < 0.7 * L0)
                  & (mid[:, 1] > 0.3 * H) & (mid[:, 1] < 0.7 * H))
         T = md.seg_k * (np.linalg.norm(x1[seg[:, 1]] - x1[seg[:, 0]], axis=1) - md.seg_l0)
-        sigma_b = -T[axial].mean() / (math.sqrt(3) * l)
+        sigma_b = -T[axial].mean() / (pitch * l)
     Eb = sigma_b / (-exx)
-    return Eb / (27.7 * EI / l**3), -eyy / exx
+    return Eb / (EI / l**3), -eyy / exx
 
 
 @pytest.mark.parametrize("orientation", ["x", "y"])
 def test_gibson_ashby_modulus_and_poisson(orientation):
-    ratio, nu = _honeycomb_modulus(orientation)
-    assert abs(ratio - 1) < 0.05, ratio
+    Eb, nu = _honeycomb_modulus(orientation)
+    assert abs(Eb / 27.7 - 1) < 0.05, Eb
     assert abs(nu - 1) < 0.10, nu
+
+
+def _gibson_ashby(aspect, theta, orientation):
+    """Gibson-Ashby (bending only) E* b in units of EI/l^3 (E_s (t/l)^3 b = 12 EI/l^3) and
+    Poisson's ratio of a hexagonal honeycomb with walls h = aspect * l and inclined walls at
+    theta from the axis across them, loaded across the walls ("y": walls vertical) or along
+    them ("x")."""
+    c, s = math.cos(theta), math.sin(theta)
+    if orientation == "y":
+        return 12 * c / ((aspect + s) * s * s), c * c / ((aspect + s) * s)
+    return 12 * (aspect + s) / c**3, (aspect + s) * s / (c * c)
+
+
+@pytest.mark.parametrize("orientation", ["x", "y"])
+@pytest.mark.parametrize("angle", [30.0, 20.0])
+def test_reentrant_modulus_and_negative_poisson(orientation, angle):
+    """Re-entrant honeycomb (theta = -angle, h = 2 l): Gibson-Ashby's modulus within 5 % and
+    its negative Poisson's ratio (-1 at 30 degrees; -1.56 and -0.64 at 20) within 10 %."""
+    Eb_ref, nu_ref = _gibson_ashby(2.0, -math.radians(angle), orientation)
+    Eb, nu = _honeycomb_modulus(orientation, build=sm.reentrant, angle_deg=angle,
+                                pitch=2 * math.cos(math.radians(angle)))
+    assert abs(Eb / Eb_ref - 1) < 0.05, (Eb, Eb_ref)
+    assert abs(nu / nu_ref - 1) < 0.10, (nu, nu_ref)
 
 
 def test_modulus_check_can_fail():
     """The same measurement on a coarse rod discretisation misses Gibson-Ashby by more than the
     tolerance, so the check above is not vacuous."""
-    ratio, _ = _honeycomb_modulus("y", nx=8, ny=8, segments=2, r_over_l=0.05)
-    assert abs(ratio - 1) > 0.05
+    Eb, _ = _honeycomb_modulus("y", nx=8, ny=8, segments=2, r_over_l=0.05)
+    assert abs(Eb / 27.7 - 1) > 0.05, Eb
 
 
 def test_branchless_atan2_matches_atan2_over_the_circle():

@@ -50,6 +50,18 @@ def test_bad_fields_are_named(data, field):
     assert field in _err(data)
 
 
+@pytest.mark.parametrize("network, field", [
+    ({"r": 3e-4}, "network.r: must be in (0, rod_length/2)"),
+    ({"kind": "reentrant", "aspect": 0.9}, "network.aspect: must exceed"),
+    ({"kind": "voronoi", "width": 1e-3}, "network.width: must be > 4 rod lengths"),
+])
+def test_geometry_the_builder_rejects_is_named_in_the_config(network, field):
+    from spongemem.protocol.steps import build_network
+    with pytest.raises(InputError) as e:
+        build_network(parse_config({**BASE, "network": network}))
+    assert str(e.value).startswith(field), str(e.value)
+
+
 def test_depth_range_and_protocol_expansion():
     cfg = parse_config({"steps": [
         {"type": "p1", "gamma": 0.5, "I_c": {"start": 1e-3, "stop": 3e-3, "step": 1e-3}},

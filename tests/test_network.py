@@ -36,6 +36,38 @@ def test_honeycomb_geometry(orientation):
     assert np.all(np.diff(net.rod_ptr) - 1 >= 1)
 
 
+@pytest.mark.parametrize("orientation", ["x", "y"])
+def test_reentrant_geometry(orientation):
+    """Walls of 2 l and inclined walls of l; every interior junction joins one wall and two
+    inclined walls, each 60 degrees from the wall (the re-entrant angle 30 degrees from the
+    cross axis), and the two inclined walls 240 degrees apart around the cell's outside."""
+    l, r = 5e-4, 5e-5
+    net = sm.reentrant(8, 6, l=l, r=r, segments=4, orientation=orientation)
+    ref = sm.honeycomb(8, 6, l=l, r=r, segments=4, orientation=orientation)
+    assert math.isclose(net.width, ref.width) and math.isclose(net.height, ref.height)
+    L = net.rod_lengths()
+    seg = net.segments()
+    d = net.nodes[seg[:, 1]] - net.nodes[seg[:, 0]]
+    ax = 0 if orientation == "x" else 1
+    along = np.abs(d[:, 1 - ax]) < 1e-12 * l           # segments of the walls
+    wall = np.zeros(net.n_rods, bool)
+    wall[net.segment_rod()[along]] = True
+    assert np.allclose(L[wall & (L > 1.99 * l)], 2 * l, rtol=1e-9)
+    assert np.allclose(L[~wall & (L > 0.99 * l)], l, rtol=1e-9)
+    assert (L[wall] > 1.99 * l).sum() > 0.3 * wall.sum()
+    assert np.all(np.diff(net.rod_ptr) - 1 == np.maximum(1, np.round(4 * L / l)))
+    assert net.nodes[:, 0].min() >= r - 1e-12 and net.nodes[:, 0].max() <= net.width - r + 1e-12
+    assert net.nodes[:, 1].min() >= r - 1e-12 and net.nodes[:, 1].max() <= net.height - r + 1e-12
+    three = 0
+    for angs in net.junction_rest_angles():
+        if len(angs) == 3:
+            three += 1
+            gaps = np.diff(np.sort(np.mod(angs, 2 * math.pi)))
+            gaps = np.sort(np.r_[gaps, 2 * math.pi - gaps.sum()])
+            assert np.allclose(gaps, np.radians([60, 60, 240])), np.degrees(gaps)
+    assert three > 0.8 * net.n_junctions
+
+
 def test_voronoi_seeded_and_polydisperse():
     a = sm.voronoi(1e-2, 5e-3, disorder=0.6, radius_spread=0.2, seed=4)
     b = sm.voronoi(1e-2, 5e-3, disorder=0.6, radius_spread=0.2, seed=4)
@@ -78,6 +110,9 @@ def test_network_file_round_trip(tmp_path):
      "indenter.x"),
     (lambda: Indenter(1e-3, 1e-3, shape="round"), "indenter.diameter"),
     (lambda: sm.voronoi(1e-2, 5e-3, disorder=2.0), "disorder"),
+    (lambda: sm.reentrant(4, 4, aspect=1.0), "aspect"),
+    (lambda: sm.reentrant(4, 4, angle_deg=0.0), "angle_deg"),
+    (lambda: sm.reentrant(4, 4, orientation="z"), "orientation"),
 ])
 def test_bad_input_names_the_field(call, field):
     with pytest.raises(sm.InputError) as err:

@@ -7,9 +7,9 @@ __version__ = "0.1.0"
 
 from spongemem.errors import InputError, PassThroughError  # noqa: E402
 from spongemem.material import Material  # noqa: E402
-from spongemem.network import Network, honeycomb, voronoi, single_rod  # noqa: E402
+from spongemem.network import Network, honeycomb, reentrant, voronoi, single_rod  # noqa: E402
 
-__all__ = ["InputError", "PassThroughError", "Material", "Network", "honeycomb", "voronoi",
+__all__ = ["InputError", "PassThroughError", "Material", "Network", "honeycomb", "reentrant", "voronoi",
            "single_rod", "__version__"]
 
 

@@ -1,4 +1,5 @@
-"""Network builders: regular honeycomb, random Voronoi open-cell foam, single rod.
+"""Network builders: regular and re-entrant honeycombs, random Voronoi open-cell foam, single
+rod.
 
 All lengths in m. Samples are cut to the rectangle [0, L0] x [0, H0] standing on the floor
 (vertical = 0); rod centrelines are kept one radius inside so that rod surfaces touch the
@@ -117,6 +118,77 @@ def honeycomb(nx: int = 20, ny: int = 10, *, l: float = 5e-4, r: float = 5e-5, s
                    perturbation=perturbation, seed=seed,
                    meta={"builder": "honeycomb", "nx": nx, "ny": ny, "l": l, "r": r,
                          "orientation": orientation})
+
+
+def reentrant(nx: int = 10, ny: int = 5, *, l: float = 5e-4, r: float = 5e-5,
+              segments: int = 4, aspect: float = 2.0, angle_deg: float = 30.0,
+              orientation: str = "y", material: Material | None = None,
+              perturbation: float = 0.0, seed: int = 0) -> Network:
+    """Re-entrant (auxetic, "bow-tie") hexagonal honeycomb of ``nx`` x ``ny`` cells.
+
+    Walls of length ``h = aspect * l`` along one axis, joined by inclined walls of length l
+    that point into the cells at ``angle_deg`` from the other axis (Gibson-Ashby's theta =
+    -angle_deg). Loaded across its walls its Poisson ratio is cos^2(theta) / ((h/l +
+    sin(theta)) sin(theta)), -1 for the defaults: compressed between the plates it contracts
+    vertically, as the paper's sponge does (its SI fig. 3a), where a regular honeycomb (+1)
+    grows. The defaults have the regular honeycomb's cell pitches (sqrt(3) l across the walls,
+    1.5 l along them per row), so ``nx`` x ``ny`` cells fill the same rectangle.
+
+    Parameters
+    ----------
+    nx, ny : int
+        Cells along x and along the vertical.
+    l, r : float
+        Inclined-wall length and rod radius in m.
+    segments : int
+        Segments per length l (a wall of length h gets ``round(segments * aspect)``).
+    aspect : float
+        h / l; the cell stays open (its chevrons do not meet) for aspect > 2 sin(angle).
+    angle_deg : float
+        Re-entrant angle in degrees, in (0, 60].
+    orientation : {"y", "x"}
+        The axis the walls of length h lie along: ``"y"``, vertical (compression across the
+        walls); ``"x"``, along the compression axis.
+    perturbation, seed
+        Random displacement of interior vertices (fraction of l) and its seed.
+
+    Examples
+    --------
+    >>> net = reentrant(4, 3, l=1e-3, r=5e-5, segments=2)
+    >>> round(net.width, 6), round(net.height, 6)
+    (0.006928, 0.0045)
+    """
+    check_geometry(l, r, segments)
+    require(isinstance(nx, (int, np.integer)) and nx >= 1, "nx", f"must be an integer >= 1, got {nx}")
+    require(isinstance(ny, (int, np.integer)) and ny >= 1, "ny", f"must be an integer >= 1, got {ny}")
+    require(orientation in ("x", "y"), "orientation", f"must be 'x' or 'y', got {orientation!r}")
+    require(0 < angle_deg <= 60, "angle_deg", f"must be in (0, 60] degrees, got {angle_deg}")
+    s = math.sin(math.radians(angle_deg))
+    require(aspect * l - 2 * s * l > 4 * r, "aspect",
+            f"must exceed 2 sin(angle) + 4 r/l = {2 * s + 4 * r / l:g} (open cells), got {aspect}")
+    require(0 <= perturbation < 0.25, "perturbation", f"must be in [0, 0.25), got {perturbation}")
+    material = material or Material()
+    h = aspect * l
+    a, p, dv = 2 * l * math.cos(math.radians(angle_deg)), h - l * s, -l * s
+    nu_, nv_ = (nx, ny) if orientation == "y" else (ny, nx)
+    # the box cuts inclined walls at their midpoints (u) and the walls of row 0 at theirs (v)
+    pts, edges = [], []
+    for j in range(-1, nv_ + 2):
+        for i in range(-1, nu_ + 2):
+            u, v = -a / 4 + a * (i + 0.5 * (j % 2)), p * j
+            base = len(pts)
+            pts += [(u, v - h / 2), (u, v + h / 2), (u - a / 2, v + h / 2 + dv),
+                    (u + a / 2, v + h / 2 + dv)]
+            edges += [(base, base + 1), (base + 1, base + 2), (base + 1, base + 3)]
+    pts, edges = _dedupe(np.array(pts), edges, l)
+    L0, H0 = nu_ * a, nv_ * p
+    if orientation == "x":
+        pts = pts[:, ::-1].copy()
+        L0, H0 = H0, L0
+    return _finish(pts, edges, l=l, r=r, segments=segments, material=material, L0=L0, H0=H0,
+                   perturbation=perturbation, seed=seed,
+                   meta={"builder": "reentrant", "nx": nx, "ny": ny, "l": l, "r": r,
+                         "aspect": aspect, "angle_deg": angle_deg, "orientation": orientation})
 
 
 def voronoi(width: float = 1e-2, height: float = 5e-3, *, l: float = 5e-4, r: float = 5e-5,

@@ -31,9 +31,11 @@ Pos = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
 
 class NetworkConfig(_Strict):
-    """The sample: a honeycomb of nx x ny cells or a Voronoi network of width x height (m)."""
+    """The sample: a regular or re-entrant honeycomb of nx x ny cells, or a Voronoi network of
+    width x height (m). ``aspect`` and ``angle_deg`` shape the re-entrant cell (wall length
+    h / l and re-entrant angle in degrees)."""
 
-    kind: Literal["honeycomb", "voronoi"] = "honeycomb"
+    kind: Literal["honeycomb", "reentrant", "voronoi"] = "honeycomb"
     nx: int = Field(10, ge=2, le=1000)
     ny: int = Field(5, ge=2, le=1000)
     width: Pos | None = None
@@ -42,6 +44,8 @@ class NetworkConfig(_Strict):
     r: Pos = 5e-5
     segments: int = Field(4, ge=1, le=64)
     orientation: Literal["x", "y"] = "y"
+    aspect: float = Field(2.0, gt=0, le=10, allow_inf_nan=False)
+    angle_deg: float = Field(30.0, gt=0, le=60, allow_inf_nan=False)
     perturbation: float = Field(0.05, ge=0, le=0.3)
     disorder: float = Field(0.5, ge=0, le=1)
     radius_spread: float = Field(0.1, ge=0, le=0.5)
@@ -352,13 +356,15 @@ EXAMPLE = '''\
 name = "p2-elastic-plastic"
 
 [network]
-kind = "honeycomb"      # "honeycomb" (nx x ny cells) or "voronoi" (width x height, m)
+kind = "honeycomb"      # "honeycomb" or "reentrant" (nx x ny cells), "voronoi" (width x height, m)
 nx = 10                 # cells along the compression axis
 ny = 5                  # cells vertically
 l = 5e-4                # rod length, m
 r = 5e-5                # rod radius, m
 segments = 4            # discrete-rod segments per rod
 orientation = "y"       # honeycomb rod family along "y" (vertical) or "x"
+# aspect = 2.0          # reentrant: wall length h / l (Poisson's ratio -1 with angle_deg = 30)
+# angle_deg = 30.0      # reentrant: re-entrant angle of the inclined walls, degrees
 perturbation = 0.05     # random node displacement, fraction of l
 seed = 1
 

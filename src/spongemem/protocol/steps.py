@@ -7,17 +7,35 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from spongemem.errors import InputError
 from spongemem.material import Material
-from spongemem.network import honeycomb, voronoi
+from spongemem.network import honeycomb, reentrant, voronoi
 from spongemem.protocol import config as C
 
 
+# the builders' parameter names that the config spells differently
+_CONFIG_NAME = {"rod_length": "l", "radius": "r"}
+
+
 def build_network(cfg: C.RunConfig):
-    """The network a config describes (SI)."""
+    """The network a config describes (SI); a geometry the builder rejects (r >= l/2, cells
+    that close, ...) raises :class:`InputError` for the ``network.`` field."""
+    try:
+        return _build(cfg)
+    except InputError as exc:
+        name = _CONFIG_NAME.get(exc.field, exc.field)
+        raise InputError(f"network.{name}", str(exc).split(": ", 1)[1]) from None
+
+
+def _build(cfg: C.RunConfig):
     n, m = cfg.network, cfg.material
     mat = Material(E=m.E, nu=m.nu, rho=m.rho, tau=m.tau)
     if n.kind == "honeycomb":
         return honeycomb(n.nx, n.ny, l=n.l, r=n.r, segments=n.segments, orientation=n.orientation,
+                         perturbation=n.perturbation, seed=n.seed, material=mat)
+    if n.kind == "reentrant":
+        return reentrant(n.nx, n.ny, l=n.l, r=n.r, segments=n.segments, aspect=n.aspect,
+                         angle_deg=n.angle_deg, orientation=n.orientation,
                          perturbation=n.perturbation, seed=n.seed, material=mat)
     w = n.width if n.width is not None else n.nx * math.sqrt(3) * n.l
     h = n.height if n.height is not None else n.ny * 1.5 * n.l

@@ -44,13 +44,14 @@ NX, HEIGHTS, PUNCH, SEEDS = 28, (5, 8), 4 * L, (1, 2, 3, 4, 5)
 PROFILES = []       # (ny, gamma, seed, distance (m), h / I, D (m)) of every run, for figure()
 
 
-def state(ny, gamma, seed, work, mode="rate"):
+def state(ny, gamma, seed, work, mode="rate", kind="honeycomb"):
     """One cycle to 2 l at ``gamma`` on the NX x ``ny`` sample (``mode``: how the bodies move,
-    the demo's rate or quasistatic): the cycle's observables, the sample height (m) before the
-    indentation and the free surface (m) between the punch's edge and the nearer plate."""
+    the demo's rate or quasistatic; ``kind``: the network, the demo's honeycomb or the
+    re-entrant one): the cycle's observables, the sample height (m) before the indentation and
+    the free surface (m) between the punch's edge and the nearer plate."""
     d = demo_dict()
     d["solver"]["mode"] = mode
-    d["network"].update(nx=NX, ny=ny, seed=seed)
+    d["network"].update(kind=kind, nx=NX, ny=ny, seed=seed)
     d["indenters"][0]["width"] = PUNCH
     d["output"].update(samples_per_rod=4, snapshots=False)
     d["steps"] = [{"type": "compress", "gamma": gamma}, {"type": "indent", "depth": 2 * L},
