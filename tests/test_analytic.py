@@ -5,7 +5,8 @@
 - elastica post-buckling P/Pc = 1 + d/(2L) + (9/32)(d/L)^2 (d the inextensible end-shortening);
 - Gibson-Ashby small-strain modulus of a regular honeycomb, E* b = 27.7 EI/l^3 (from
   E* = 2.31 E_s (t/l)^3 with E_s b t^3/12 = EI), in both orientations, and Poisson's ratio 1;
-  the same for re-entrant honeycombs, whose Poisson's ratio is negative.
+  the same for re-entrant honeycombs, whose Poisson's ratio is negative; the Gibson-Ashby
+  shear modulus of both.
 """
 import math
 
@@ -158,6 +159,46 @@ def test_reentrant_modulus_and_negative_poisson(orientation, angle):
                                 pitch=2 * math.cos(math.radians(angle)))
     assert abs(Eb / Eb_ref - 1) < 0.05, (Eb, Eb_ref)
     assert abs(nu / nu_ref - 1) < 0.10, (nu, nu_ref)
+
+
+def _shear_force(build, nx, ny=10, segments=12, r_over_l=0.02):
+    """Simple shear of a honeycomb (walls vertical) between a clamped floor row and a clamped
+    top row moved by gamma H along x: the top's reaction (N per layer), the width (m), the
+    shear strain of the centre and EI/l^3 (N/m)."""
+    l = 1e-3
+    r = r_over_l * l
+    net = build(nx, ny, l=l, r=r, segments=segments, material=sm.Material(E=E))
+    sim = Simulation(net, contact=Contact(mu=0.0), floor=None, plates=False, gravity=0.0)
+    X, H, g = net.nodes, net.height, 1e-4
+    bottom = np.nonzero(X[:, 1] < 1.01 * r)[0]
+    top = np.nonzero(X[:, 1] > H - 1.01 * r)[0]
+    pres = {2 * i + k: 0.0 for i in np.r_[bottom, top] for k in (0, 1)}
+    pres.update({2 * i: g * H for i in top})
+    u, reac = solve_displacements(stiffness_matrix(sim), pres)
+    u = u.reshape(-1, 2)
+    junction = np.zeros(net.n_nodes, bool)
+    junction[net.junction_node] = True
+    sel = (junction & (np.abs(X[:, 0] / net.width - 0.5) < 0.1)
+           & (np.abs(X[:, 1] / H - 0.5) < 0.2))
+    A = np.c_[X[sel], np.ones(sel.sum())]
+    shear = np.linalg.lstsq(A, u[sel, 0], rcond=None)[0][1] + \
+        np.linalg.lstsq(A, u[sel, 1], rcond=None)[0][0]
+    return reac[2 * top].sum(), net.width, shear, E * math.pi * r**4 / 4 / l**3
+
+
+@pytest.mark.parametrize("build, aspect, theta", [(sm.honeycomb, 1.0, 30.0),
+                                                  (sm.reentrant, 2.0, -30.0)])
+def test_gibson_ashby_shear_modulus(build, aspect, theta):
+    """G* b = 12 EI/l^3 (h/l + sin theta) / ((h/l)^2 (1 + 2 h/l) cos theta) within 5 %: 6.93
+    EI/l^3 for the regular honeycomb, 1.04 for the re-entrant one (a quarter and 1/27 of
+    E* b: the re-entrant strip buckles in shear at small strain). The free sides' boundary
+    layers cancel in the difference between a sample 30 and 60 cells wide."""
+    c, s = math.cos(math.radians(theta)), math.sin(math.radians(theta))
+    ref = 12 * (aspect + s) / (aspect**2 * (1 + 2 * aspect) * c)
+    F1, L1, _, _ = _shear_force(build, 30)
+    F2, L2, shear, unit = _shear_force(build, 60)
+    G = (F2 - F1) / (L2 - L1) / shear / unit
+    assert abs(G / ref - 1) < 0.05, (G, ref)
 
 
 def test_modulus_check_can_fail():
