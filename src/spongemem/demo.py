@@ -68,31 +68,28 @@ GEOMETRY_NOTE = """\
 ### Why this geometry
 
 The demo uses a 10 x 5 honeycomb with one rod family vertical (`orientation = "y"`),
-l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. It was chosen from
-single-seed probes of I_d(surface)/I_c at gamma = 0.6 (P2 to 1, 2, 3 l or 2, 3 l), rod-rod
-mu = 0.5 vs 0 (plates, floor and indenter mu = 0.5). They were measured with the earlier
-rod-rod contact rule, which took only the closest segment of a rod: its force flipped
-direction in the crook of a bend, FIRE chattered there, and the frictionless controls kept
-spurious dents. Since the fix (every segment with an interior closest point, and convex
-corners once) the demo's frictionless control springs back on seed 1 (claim 3 holds on it),
-the contact distances follow the material points since session 8, and junctions and
-touches of two nodes count once since session 9 (below); the table is kept as the record of
-the choice:
-
-| network | indenter | mu = 0.5 | mu = 0 |
-|---|---|---|---|
-| honeycomb y, r/l = 0.16, 10 x 5 | flat 4 l | 0.04, 0.37, 0.34 | 0.16, 0.11 |
-| honeycomb y, r/l = 0.16, 6 x 4 | flat 3 l | 0.34, 0.37 | 0.30, 0.27 |
-| honeycomb y, r/l = 0.16, 10 x 4 | flat 2 l | 0.17, 0.09 | 0.03, 0.02 |
-| honeycomb y, r/l = 0.16, 10 x 5 | flat 2 l | 0.06, 0.17 | 0.30, 0.33 |
-| honeycomb x, r/l = 0.10, 10 x 4 | round 3 l | 0.11, 0.07, 0.07 | 0.03, 0.01, 0.00 |
-| honeycomb x, r/l = 0.16, 10 x 4 | round 3 l | 0.07, 0.04, 0.03 | 0.01, 0.01, 0.03 |
-| Voronoi, r/l = 0.12, 10 x 6 | round 3 l | 0.02, 0.01, 0.06 | - |
-
-Only the vertical-family honeycomb with thick struts kept dents of more than 0.1 I_c. At
-gamma = 0.6 its struts are packed (rod area fraction 0.7-0.9 over the height) and buckled;
-which stable configuration a cycle ends in changes with perturbations as small as the
-recording interval, so single runs scatter by about 0.1 I_c: compare states over seeds
+l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. It was first chosen
+(sessions 3-7) from single-seed probes with an earlier rod-rod contact rule, on which only
+this honeycomb with thick struts kept dents of more than 0.1 I_c. The networks study
+(`python -m spongemem.studies.networks`, table below, session 16-17) repeats the choice
+with the current engine: the demo's whole protocol on 10 x 5 cells of four networks, network
+seeds 1-3. The demo's honeycomb holds the most claims (14 of 27): it springs back at
+gamma = 0.1 (I_d/I_c <= 0.004) and keeps the largest dents at 0.6 (0.15-0.33 I_c), but it
+grows 18-33 % taller at 0.6 and part of its underside stands 0.4-1.05 mm off the floor.
+Turned by 90 degrees (a rod family along the compression axis, Gibson-Ashby's X2 loading)
+it stays on the floor (gap <= 0.05 mm, 5-7 % taller) but keeps only 0.04-0.17 I_c and its
+frictionless control keeps up to 0.05 I_c (10 of 27). A Voronoi network of the same size
+floats like the honeycomb (20-38 % taller) and keeps 0.02-0.22 I_c with frictionless
+controls up to 0.21 I_c (6 of 27). The re-entrant (auxetic) honeycomb, Poisson's ratio -1 at
+small strain like the paper's sponge, is no better a sponge in 2D (11 of 27): its shear
+modulus is 1/27 of its Young's modulus (Gibson-Ashby, tested), so between rough plates it
+shear-buckles into an arch already at gamma = 0.036-0.055 (gamma_c; the figure shows it at
+0.1), its elastic state keeps or raises dents (I_d/I_c -0.11 to -0.22: claim 1 fails on all
+seeds) and it grows 29-34 % taller at 0.6; its P2 cycles show the paper's return-point
+memory on 2 of 3 seeds (claim 9; honeycomb x on 1, the others on none). At gamma = 0.6 the demo honeycomb's
+struts are packed (rod area fraction 0.7-0.9 over the height) and buckled; which stable
+configuration a cycle ends in changes with perturbations as small as the recording
+interval, so single runs scatter by about 0.1 I_c: compare states over seeds
 (`spongemem sweep ... --seeds N`)."""
 
 
@@ -398,8 +395,15 @@ it. A Voronoi network is no way out (throwaway probe, one seed, 24.2 x 6.25 mm, 
 the demo's punch): at the rate D = 0.34 +- 0.06 mm elastic against 0.19 +- 0.05 mm plastic
 (floor gap 0.95 mm at 0.6), quasi-statically it floats too (H = 15.3 mm, floor gap 4.6 mm)
 and the plastic D is 0.89 +- 0.12 mm; a 2D isotropic foam also has a Poisson's ratio near
-+1. A re-entrant (auxetic) honeycomb on a sample of the paper's proportions would be the
-test; it was not run. The study costs about 9 minutes
++1. A re-entrant (auxetic) honeycomb is no way out either (session 16, throwaway probes at
+the demo's rate, 30-degree cells, walls 2 l): its shear modulus is 1/27 of its Young's
+modulus, and between rough plates it shear-buckles into an arch before gamma = 0.1. On 28 x 8
+cells (seeds 1-5) the elastic state already stands 2.0-2.4 mm off the floor, D scatters from
+0.25 to 2.2 mm at 0.1 and from 0.14 to 0.54 mm at 0.6 with no ordering, and every elastic
+cycle leaves the surface above the reference (I_d/I_c -0.03 to -0.20); on a square sample of
+20 x 23 cells (17.3 x 17.3 mm) seed 1 gave D = 0.19 +- 0.11 mm at 0.1 (I_d/I_c 0.38, floor
+gap 1.06 mm) against 0.055 +- 0.013 mm at 0.6, and seed 2 0.37 +- 0.16 mm at 0.1 (I_d/I_c
+-0.13). The study costs about 9 minutes
 (`python -m spongemem.studies.localisation`); the quasi-static repeat about 25 minutes
 (`state(8, gamma, seed, work, mode="quasistatic")` of that module, seeds 1-5).
 """

@@ -1,9 +1,9 @@
-"""Parameter studies behind the demo report (issue 3): the demo over network seeds, frictional
-grip, dent localisation, how the bodies move, return-point memory and dissipation against
-depth.
+"""Parameter studies behind the demo report (issue 3): the demo over network seeds and over
+networks, frictional grip, dent localisation, how the bodies move, return-point memory and
+dissipation against depth.
 
-Each is a script, ``python -m spongemem.studies.NAME`` (seeds, grip, localisation, motion,
-return_point, dissipation), that prints the machine and sizes and writes a Markdown table; the tables shipped in
+Each is a script, ``python -m spongemem.studies.NAME`` (seeds, networks, grip, localisation,
+motion, return_point, dissipation), that prints the machine and sizes and writes a Markdown table; the tables shipped in
 ``results/`` were made by exactly those commands and go into the demo's report.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from importlib import resources
 import numpy as np
 
 
-STUDIES = ("seeds", "grip", "localisation", "motion", "return_point", "dissipation")
+STUDIES = ("seeds", "networks", "grip", "localisation", "motion", "return_point", "dissipation")
 
 
 def _shipped(name: str):
