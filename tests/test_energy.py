@@ -62,7 +62,10 @@ def _friction_run(threads):
 
 
 def test_determinism():
-    a, b = _friction_run(2), _friction_run(2)
+    import numba
+    # on all the threads there are, up to two (NUMBA_NUM_THREADS=1 leaves one)
+    threads = min(2, numba.config.NUMBA_NUM_THREADS)
+    a, b = _friction_run(threads), _friction_run(threads)
     assert a.steps == b.steps
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(a.v, b.v)
