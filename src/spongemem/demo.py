@@ -403,7 +403,12 @@ cells (seeds 1-5) the elastic state already stands 2.0-2.4 mm off the floor, D s
 cycle leaves the surface above the reference (I_d/I_c -0.03 to -0.20); on a square sample of
 20 x 23 cells (17.3 x 17.3 mm) seed 1 gave D = 0.19 +- 0.11 mm at 0.1 (I_d/I_c 0.38, floor
 gap 1.06 mm) against 0.055 +- 0.013 mm at 0.6, and seed 2 0.37 +- 0.16 mm at 0.1 (I_d/I_c
--0.13). The study costs about 9 minutes
+-0.13). The demo's honeycomb on that square sample (session 17, seeds 1 and 2) sits on the
+floor at 0.1 (gap <= 0.01 mm, D = 0.77 +- 0.06 and 0.68 +- 0.05 mm, 9-10 D of free surface)
+and at 0.6 gives D = 0.019 +- 0.011 and 0.024 +- 0.015 mm, the paper's ordering, but keeps
+no dent there (I_d/I_c 0.001 and 0.005; 19.5 mm high, floor gap 0.18-0.42 mm): the punch's
+2 l sink into a column 2.8 times higher than wide without moving the surface beside it. The
+study costs about 9 minutes
 (`python -m spongemem.studies.localisation`); the quasi-static repeat about 25 minutes
 (`state(8, gamma, seed, work, mode="quasistatic")` of that module, seeds 1-5).
 """
