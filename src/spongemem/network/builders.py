@@ -36,6 +36,22 @@ def _dedupe(points, edges, scale):
     return np.array(pts), np.array(sorted(out), np.int64)
 
 
+def _check_cells(nx, ny, orientation, perturbation) -> None:
+    """The cell counts, orientation and perturbation a honeycomb builder takes."""
+    require(isinstance(nx, (int, np.integer)) and nx >= 1, "nx", f"must be an integer >= 1, got {nx}")
+    require(isinstance(ny, (int, np.integer)) and ny >= 1, "ny", f"must be an integer >= 1, got {ny}")
+    require(orientation in ("x", "y"), "orientation", f"must be 'x' or 'y', got {orientation!r}")
+    require(0 <= perturbation < 0.25, "perturbation", f"must be in [0, 0.25), got {perturbation}")
+
+
+def _oriented(pts, Lu, Lv, orientation):
+    """Points built with their wall family along v (vertical) and the box Lu x Lv (m), turned
+    for ``orientation``: (points, L0, H0)."""
+    if orientation == "x":
+        return pts[:, ::-1].copy(), Lv, Lu
+    return pts, Lu, Lv
+
+
 def _perturb(points, amplitude, lo, hi, rng):
     """Move interior vertices by up to ``amplitude`` (m) in each direction; boundary ones stay."""
     if amplitude <= 0:
@@ -87,10 +103,7 @@ def honeycomb(nx: int = 20, ny: int = 10, *, l: float = 5e-4, r: float = 5e-5, s
     (0.006928203230275509, 0.0045)
     """
     check_geometry(l, r, segments)
-    require(isinstance(nx, (int, np.integer)) and nx >= 1, "nx", f"must be an integer >= 1, got {nx}")
-    require(isinstance(ny, (int, np.integer)) and ny >= 1, "ny", f"must be an integer >= 1, got {ny}")
-    require(orientation in ("x", "y"), "orientation", f"must be 'x' or 'y', got {orientation!r}")
-    require(0 <= perturbation < 0.25, "perturbation", f"must be in [0, 0.25), got {perturbation}")
+    _check_cells(nx, ny, orientation, perturbation)
     material = material or Material()
     s3 = math.sqrt(3.0)
     # build pointy-top ("y") geometry in (u, v); for "x" swap axes at the end
@@ -109,11 +122,7 @@ def honeycomb(nx: int = 20, ny: int = 10, *, l: float = 5e-4, r: float = 5e-5, s
                 pts.append((cu + l * math.cos(a), cv + l * math.sin(a)))
             edges += [(base + k, base + (k + 1) % 6) for k in range(6)]
     pts, edges = _dedupe(np.array(pts), edges, l)
-    if orientation == "x":
-        pts = pts[:, ::-1].copy()
-        L0, H0 = Lv, Lu
-    else:
-        L0, H0 = Lu, Lv
+    pts, L0, H0 = _oriented(pts, Lu, Lv, orientation)
     return _finish(pts, edges, l=l, r=r, segments=segments, material=material, L0=L0, H0=H0,
                    perturbation=perturbation, seed=seed,
                    meta={"builder": "honeycomb", "nx": nx, "ny": ny, "l": l, "r": r,
@@ -159,14 +168,11 @@ def reentrant(nx: int = 10, ny: int = 5, *, l: float = 5e-4, r: float = 5e-5,
     (0.006928, 0.0045)
     """
     check_geometry(l, r, segments)
-    require(isinstance(nx, (int, np.integer)) and nx >= 1, "nx", f"must be an integer >= 1, got {nx}")
-    require(isinstance(ny, (int, np.integer)) and ny >= 1, "ny", f"must be an integer >= 1, got {ny}")
-    require(orientation in ("x", "y"), "orientation", f"must be 'x' or 'y', got {orientation!r}")
+    _check_cells(nx, ny, orientation, perturbation)
     require(0 < angle_deg <= 60, "angle_deg", f"must be in (0, 60] degrees, got {angle_deg}")
     s = math.sin(math.radians(angle_deg))
     require(aspect * l - 2 * s * l > 4 * r, "aspect",
             f"must exceed 2 sin(angle) + 4 r/l = {2 * s + 4 * r / l:g} (open cells), got {aspect}")
-    require(0 <= perturbation < 0.25, "perturbation", f"must be in [0, 0.25), got {perturbation}")
     material = material or Material()
     h = aspect * l
     a, p, dv = 2 * l * math.cos(math.radians(angle_deg)), h - l * s, -l * s
@@ -181,10 +187,7 @@ def reentrant(nx: int = 10, ny: int = 5, *, l: float = 5e-4, r: float = 5e-5,
                     (u + a / 2, v + h / 2 + dv)]
             edges += [(base, base + 1), (base + 1, base + 2), (base + 1, base + 3)]
     pts, edges = _dedupe(np.array(pts), edges, l)
-    L0, H0 = nu_ * a, nv_ * p
-    if orientation == "x":
-        pts = pts[:, ::-1].copy()
-        L0, H0 = H0, L0
+    pts, L0, H0 = _oriented(pts, nu_ * a, nv_ * p, orientation)
     return _finish(pts, edges, l=l, r=r, segments=segments, material=material, L0=L0, H0=H0,
                    perturbation=perturbation, seed=seed,
                    meta={"builder": "reentrant", "nx": nx, "ny": ny, "l": l, "r": r,
