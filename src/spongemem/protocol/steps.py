@@ -24,7 +24,7 @@ def build_network(cfg: C.RunConfig):
         return _build(cfg)
     except InputError as exc:
         name = _CONFIG_NAME.get(exc.field, exc.field)
-        raise InputError(f"network.{name}", str(exc).split(": ", 1)[1]) from None
+        raise InputError(f"network.{name}", exc.message) from None
 
 
 def _build(cfg: C.RunConfig):
