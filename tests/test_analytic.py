@@ -82,6 +82,17 @@ def test_post_buckling_elastica(method):
         assert abs(P / Pc / _elastica(db) - 1) < 0.005, (d, P / Pc, _elastica(db))
 
 
+def _centre_gradient(net, u, box):
+    """The displacement gradient du_i/dx_j (2 x 2) of a linear fit to the displacements ``u``
+    (n_nodes x 2, m) of the junction nodes inside the mask ``box``: the strain of the sample's
+    centre, free of the rods' own bending between junctions."""
+    sel = np.zeros(net.n_nodes, bool)
+    sel[net.junction_node] = True
+    sel &= box
+    A = np.c_[net.nodes[sel], np.ones(sel.sum())]
+    return np.linalg.lstsq(A, u[sel], rcond=None)[0][:2].T
+
+
 def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02, build=None,
                        pitch=math.sqrt(3), **kw):
     """Small-strain response of a honeycomb squeezed between frictionless plates: the plate
@@ -105,12 +116,8 @@ def _honeycomb_modulus(orientation, nx=20, ny=20, segments=12, r_over_l=0.02, bu
     u = u.reshape(-1, 2)
     centre = ((X[:, 0] > 0.3 * L0) & (X[:, 0] < 0.7 * L0) & (X[:, 1] > 0.3 * H)
               & (X[:, 1] < 0.7 * H))
-    junction = np.zeros(net.n_nodes, bool)
-    junction[net.junction_node] = True
-    sel = centre & junction
-    A = np.c_[X[sel], np.ones(sel.sum())]
-    exx = np.linalg.lstsq(A, u[sel, 0], rcond=None)[0][0]
-    eyy = np.linalg.lstsq(A, u[sel, 1], rcond=None)[0][1]
+    grad = _centre_gradient(net, u, centre)
+    exx, eyy = grad[0, 0], grad[1, 1]
     EI = E * math.pi * r**4 / 4
     if orientation == "y":
         # every zigzag chain along x carries the same force (vertical rods carry none), so the
@@ -176,13 +183,9 @@ def _shear_force(build, nx, ny=10, segments=12, r_over_l=0.02):
     pres.update({2 * i: g * H for i in top})
     u, reac = solve_displacements(stiffness_matrix(sim), pres)
     u = u.reshape(-1, 2)
-    junction = np.zeros(net.n_nodes, bool)
-    junction[net.junction_node] = True
-    sel = (junction & (np.abs(X[:, 0] / net.width - 0.5) < 0.1)
-           & (np.abs(X[:, 1] / H - 0.5) < 0.2))
-    A = np.c_[X[sel], np.ones(sel.sum())]
-    shear = np.linalg.lstsq(A, u[sel, 0], rcond=None)[0][1] + \
-        np.linalg.lstsq(A, u[sel, 1], rcond=None)[0][0]
+    grad = _centre_gradient(net, u, (np.abs(X[:, 0] / net.width - 0.5) < 0.1)
+                            & (np.abs(X[:, 1] / H - 0.5) < 0.2))
+    shear = grad[0, 1] + grad[1, 0]
     return reac[2 * top].sum(), net.width, shear, E * math.pi * r**4 / 4 / l**3
 
 

@@ -62,16 +62,17 @@ def figures(run, H0: float) -> dict:
     zero = np.isclose(g, PLASTIC) & (mu == 0)
     pg = np.asarray(pk["gamma"], float)
 
-    def height(gamma):
+    def packing(name, gamma):
+        """The first compression to ``gamma``'s record ``name`` (NaN without one)."""
         k = np.nonzero(np.isclose(pg, gamma))[0]
-        return float(np.nanmean(pk["surface"][k[0]])) / H0 if k.size else np.nan
+        return pk[name][k[0]] if k.size else np.nan
 
     def pick(f, sel):
         return float(f(sel)) if sel.size else np.nan
 
-    k6 = np.nonzero(np.isclose(pg, PLASTIC))[0]
-    return {"H01": height(ELASTIC), "H06": height(PLASTIC),
-            "gap": float(pk["floor_gap"][k6[0]]) if k6.size else np.nan,
+    return {"H01": float(np.nanmean(packing("surface", ELASTIC))) / H0,
+            "H06": float(np.nanmean(packing("surface", PLASTIC))) / H0,
+            "gap": float(packing("floor_gap", PLASTIC)),
             "gamma_c": run["summary"]["compression"].get("gamma_c") or np.nan,
             "elastic": pick(lambda v: v[np.argmax(np.abs(v))], ratio[el & p2]),
             "plastic": pick(np.min, ratio[pl & p2]), "zero": pick(np.max, ratio[zero]),
