@@ -52,20 +52,26 @@ def test_writer_round_trip(tmp_path):
         assert json.loads(f.attrs["config"]) == {"name": "x"}
 
 
-def _start(tmp_path):
+def _cycles(summary_json):
+    try:
+        return len(json.loads(summary_json.read_text())["cycles"])
+    except (OSError, ValueError):
+        return 0
+
+
+def _start(tmp_path, text=TINY, args=(), watch=("summary.json",)):
+    """Start ``spongemem run`` on ``text`` and return once each summary in ``watch`` (paths
+    in the run directory) has two finished cycles."""
     cfg = tmp_path / "tiny.toml"
-    cfg.write_text(TINY)
+    cfg.write_text(text)
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "spongemem.cli", "run", str(cfg), "--out",
-                             str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             str(out), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True)
     t0 = time.time()
     while time.time() - t0 < 240:
-        try:
-            if len(json.loads((out / "summary.json").read_text())["cycles"]) >= 2:
-                break
-        except (OSError, ValueError):
-            pass
+        if all(_cycles(out / w) >= 2 for w in watch):
+            break
         if proc.poll() is not None:
             pytest.fail(f"run ended early: {proc.stderr.read()}")
         time.sleep(0.2)
@@ -91,6 +97,27 @@ def test_interrupted_run_keeps_finished_cycles(tmp_path, sig):
     assert n >= len(s["cycles"]) - 1 and n >= 1
     assert len(run["series"]["time"]) > 3
     assert np.all(np.diff(run["series"]["time"]) >= 0)
+
+
+def test_interrupted_branches_keep_what_each_finished(tmp_path):
+    """Two branches in two processes, Ctrl-C while both run: the run directory gets the
+    finished cycles of both, in order, with the second's cycle numbers (from 20) and record
+    numbers shifted past the first's, and the branch folders are gone."""
+    tail = TINY[TINY.index("[[steps]]"):]
+    proc, out = _start(tmp_path, TINY + '[[steps]]\ntype = "reset"\n' + tail,
+                       ("--workers", "2"), ("branches/0/summary.json", "branches/1/summary.json"))
+    proc.send_signal(signal.SIGINT)
+    proc.wait(60)
+    assert proc.returncode == 130 and "kept" in proc.stderr.read()
+    idx = [c["index"] for c in json.loads((out / "summary.json").read_text())["cycles"]]
+    first = [i for i in idx if i < 20]
+    assert len(first) >= 2 and first == list(range(len(first))) and idx[len(first)] == 20
+    assert len(idx) - len(first) >= 2
+    run = load_run(out)
+    rec = np.asarray(run["cycles"]["first_record"])
+    assert np.all(np.diff(rec) > 0) and rec[-1] < len(run["series"]["time"])
+    assert list(run["series"]["cycle"][rec]) == idx
+    assert not (out / "branches").exists()
 
 
 def test_deferred_rows_keep_their_order_and_reach_the_file(tmp_path):

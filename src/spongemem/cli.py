@@ -52,12 +52,27 @@ class _Interrupt:
             raise KeyboardInterrupt
 
 
-def _execute(cfg, out: Path, title: str, appendix: str = ""):
+def _workers(value: int | None, cfg) -> int:
+    """``--workers``: an integer >= 1; None: one per branch of the config, at most the cores."""
+    from spongemem.protocol.branches import default_workers
+
+    if value is None:
+        return default_workers(cfg)
+    if value < 1:
+        _fail(f"--workers: must be an integer >= 1, got {value}", 2)
+    return value
+
+
+_WORKERS_HELP = ("Processes for the config's branches (the steps from one reset to the next), "
+                 "an integer >= 1; the run directory is the same as with 1.")
+
+
+def _execute(cfg, out: Path, title: str, appendix: str = "", workers: int = 1):
     """Run a config with a progress bar, then write plots and report and print the cycles."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from spongemem.protocol.runner import make_runner
+    from spongemem.protocol.branches import run_branches
 
     con = Console()
     latch = _Interrupt()
@@ -72,7 +87,7 @@ def _execute(cfg, out: Path, title: str, appendix: str = ""):
                       TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
                       console=con, transient=False) as prog:
             task = prog.add_task(title, total=1.0)
-            make_runner(cfg, out, progress=progress).run()
+            run_branches(cfg, out, progress=progress, workers=workers)
             latch.check()
     except InputError as exc:
         _fail(str(exc), 2)
@@ -132,24 +147,29 @@ def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
 def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run directory to write."),
          quick: bool = typer.Option(False, help="A smaller, faster network (for a first look)."),
          seed: int = typer.Option(1, "--seed", help="Network seed, an integer >= 0 (the "
-                                  "report's seed table compares 1, 2 and 3).")):
+                                  "report's seed table compares 1, 2 and 3)."),
+         workers: int = typer.Option(None, "--workers", help=_WORKERS_HELP + " Default: one "
+                                     "per branch (4), at most the cores.")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), plastic P1, and the plastic P2 again with
-    mu = 0."""
+    mu = 0 (four branches, run in parallel on the cores there are)."""
     from spongemem.demo import GEOMETRY_NOTE, MOTION_NOTE, demo_config
     from spongemem.studies import copy_shipped_figures, shipped_tables
 
     if seed < 0:
         _fail(f"--seed: must be an integer >= 0, got {seed}", 2)
-    _execute(demo_config(quick=quick, seed=seed), out, "demo",
+    cfg = demo_config(quick=quick, seed=seed)
+    _execute(cfg, out, "demo",
              appendix="## The demo's geometry, its motion and the parameter studies\n\n"
-             + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())
+             + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables(),
+             workers=_workers(workers, cfg))
     copy_shipped_figures(out)        # the report links them
 
 
 @app.command()
 def run(config: Path = typer.Argument(..., help="TOML config (see `spongemem init`)."),
-        out: Path = typer.Option(..., "--out", help="Run directory to write.")):
+        out: Path = typer.Option(..., "--out", help="Run directory to write."),
+        workers: int = typer.Option(1, "--workers", help=_WORKERS_HELP)):
     """Run the protocol steps of CONFIG and write the run directory OUT."""
     from spongemem.protocol.config import load_config
 
@@ -157,7 +177,7 @@ def run(config: Path = typer.Argument(..., help="TOML config (see `spongemem ini
         cfg = load_config(config)
     except InputError as exc:
         _fail(str(exc), 2)
-    _execute(cfg, out, cfg.name)
+    _execute(cfg, out, cfg.name, workers=_workers(workers, cfg))
 
 
 @app.command()

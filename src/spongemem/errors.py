@@ -12,6 +12,9 @@ class InputError(ValueError):
         self.field, self.message = field, message
         super().__init__(f"{field}: {message}")
 
+    def __reduce__(self):       # pickled from a branch's process (spongemem.protocol.branches)
+        return type(self), (self.field, self.message)
+
 
 class PassThroughError(RuntimeError):
     """Two rod centrelines crossed (or came closer than the guard allows) during a run."""

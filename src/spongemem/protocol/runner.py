@@ -46,6 +46,15 @@ class _Cycle:
     profile_max: np.ndarray = field(default=None)
 
 
+def run_writer(cfg: C.RunConfig, net, out) -> RunWriter:
+    """The run directory writer of a network run: its profile bins are ``output.profile_bin``
+    wide (default l/4) across the sample width."""
+    binw = cfg.output.profile_bin or float(np.mean(net.rod_lengths())) / 4
+    nb = max(4, int(round(net.width / binw)))
+    return RunWriter(out, cfg.model_dump(mode="json"), [i.name for i in cfg.indenters],
+                     (np.arange(nb) + 0.5) * net.width / nb)
+
+
 class Runner:
     """Executes a :class:`~spongemem.protocol.config.RunConfig` and writes its run directory.
 
@@ -56,7 +65,7 @@ class Runner:
     progress : optional callable(fraction, text) called after each operation.
     """
 
-    def __init__(self, cfg: C.RunConfig, out, progress=None):
+    def __init__(self, cfg: C.RunConfig, out, progress=None, span: tuple[int, int] | None = None):
         self.cfg = cfg
         self.net = build_network(cfg)
         self.l = float(np.mean(self.net.rod_lengths()))
@@ -66,12 +75,12 @@ class Runner:
         self.depth_increment = cfg.solver.depth_increment
         self.plate_increment = cfg.solver.plate_increment
         self.ops = expand(cfg)
+        # span: run only operations lo..hi-1, a branch that starts at a reset (see
+        # spongemem.protocol.branches); the settings the earlier operations leave are replayed
+        self.span = span or (0, len(self.ops))
         self.progress = progress or (lambda frac, text: None)
-        binw = cfg.output.profile_bin or self.l / 4
-        nb = max(4, int(round(self.net.width / binw)))
-        self.bins = (np.arange(nb) + 0.5) * self.net.width / nb
-        self.writer = RunWriter(out, cfg.model_dump(mode="json"), [i.name for i in cfg.indenters],
-                                self.bins)
+        self.writer = run_writer(cfg, self.net, out)
+        self.bins = self.writer.bins
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots else None
         self.relaxations, self.unconverged, self.worst_residual = 0, 0, 0.0
         self.extended = 0      # extra rounds given to relaxations stopped mid-rearrangement
@@ -81,10 +90,18 @@ class Runner:
         self.last_residual = math.nan   # of the relaxation since the last record, / tolerance
         # per config step: wall time (s), force evaluations, relaxations, capped relaxations
         self.costs: dict[int, list] = {}
-        self._new_sim()
         # (gamma at the start, first record, last record, quasi-static) of each compression
         self.loading_curves: list[tuple[float, int, int, bool]] = []
         self.compression_records: list[int] = []
+        lo = self.span[0]
+        self.first_cycle = sum(op.kind == "withdraw" for op in self.ops[:lo])
+        for op in self.ops[:lo]:
+            self._setting(op)
+        self.sim = None
+        if lo == 0:
+            self._new_sim()
+        elif self.ops[lo].kind != "reset":
+            raise ValueError(f"a span must start at a reset, not at {self.ops[lo].kind}")
 
     # ------------------------------------------------------------------ set-up
     def _new_sim(self):
@@ -416,12 +433,15 @@ class Runner:
     def run(self):
         """Execute every operation; the run directory is complete (or, when interrupted, holds
         everything finished) when this returns or raises."""
-        cycle, open_cycle = 0, None
+        cycle, open_cycle = self.first_cycle, None
+        lo, hi = self.span
         try:
-            self._record(-1, -1, "idle")
-            for q, op in enumerate(self.ops):
-                cost = (time.perf_counter(), self.sim, self.sim.force_evaluations,
-                        self.relaxations, self.unconverged)
+            if lo == 0:
+                self._record(-1, -1, "idle")
+            for q in range(lo, hi):
+                op = self.ops[q]
+                cost = (time.perf_counter(), self.sim, self._evaluations(), self.relaxations,
+                        self.unconverged)
                 try:
                     open_cycle, cycle = self._execute(op, open_cycle, cycle)
                 finally:
@@ -429,20 +449,31 @@ class Runner:
                 self.progress((q + 1) / len(self.ops), f"{op.kind} {op.protocol if op.kind in ('indent', 'withdraw') else ''}".strip())
         finally:
             self.writer.set_compression(self._compression())
-            self.writer.close({"relaxations": self.relaxations,
-                               "unconverged_relaxations": self.unconverged,
-                               "worst_residual_over_force_scale": self.worst_residual,
-                               "extended_relaxations": self.extended,
-                               "capped_near_tolerance": self.near_tolerance,
-                               "precon_stalls": self.stalls,
-                               "precon_restarts": self.restarts,
-                               "fire_given_up": self.given_up,
-                               "compression_records": self.compression_records,
-                               "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
+            self.writer.close(self.solver_attrs())
         return self.writer.summary()
 
+    # solver statistics in the attributes of results.h5: summed over branches (see
+    # spongemem.protocol.branches), except the worst residual (the largest)
+    COUNTS = ("relaxations", "unconverged_relaxations", "extended_relaxations",
+              "capped_near_tolerance", "precon_stalls", "precon_restarts", "fire_given_up")
+
+    def solver_attrs(self) -> dict:
+        """The solver statistics, the compression's records, the loading curves (gamma at the
+        start, first and last record, quasi-static) and per config step [step, type, wall
+        time (s), force evaluations, relaxations, capped relaxations]."""
+        counts = (self.relaxations, self.unconverged, self.extended, self.near_tolerance,
+                  self.stalls, self.restarts, self.given_up)
+        return {**dict(zip(self.COUNTS, counts)),
+                "worst_residual_over_force_scale": self.worst_residual,
+                "compression_records": self.compression_records,
+                "loading_curves": [list(c) for c in self.loading_curves],
+                "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]}
+
+    def _evaluations(self):
+        return self.sim.force_evaluations if self.sim is not None else 0
+
     def _count(self, op, t0, sim0, ev0, rx0, un0):
-        evals = self.sim.force_evaluations - (ev0 if self.sim is sim0 else 0)
+        evals = self._evaluations() - (ev0 if self.sim is sim0 else 0)
         c = self.costs.setdefault(op.step, [self.cfg.steps[op.step].type, 0.0, 0, 0, 0])
         c[1] += time.perf_counter() - t0
         c[2] += evals
@@ -469,35 +500,47 @@ class Runner:
         elif op.kind == "hold":
             self._hold(op)
         elif op.kind == "friction":
-            self.mu = op.value
+            self._setting(op)
             self.sim.set_friction(op.value, bodies=op.flag)
             self.zero, self.reference = {}, None
             self._relax(self.cfg.solver.rtol)
         elif op.kind == "solver":
-            self.mode = op.mode
-            self.inertial = op.value or self.inertial
-            self.depth_increment = op.increment or self.depth_increment
-            self.plate_increment = op.plate or self.plate_increment
+            self._setting(op)
         elif op.kind == "reset":
             self._new_sim()
             self._record(op.step, -1, "idle")
         return open_cycle, cycle
 
+    def _setting(self, op):
+        """The runner's part of a friction or solver operation (what a reset keeps)."""
+        if op.kind == "friction":
+            self.mu = op.value
+        elif op.kind == "solver":
+            self.mode = op.mode
+            self.inertial = op.value or self.inertial
+            self.depth_increment = op.increment or self.depth_increment
+            self.plate_increment = op.plate or self.plate_increment
+
     def _compression(self):
-        """Compression observables of the deepest loading curve that starts from gamma = 0, a
-        quasi-static one where two are as deep (a rate curve carries the drag of the moving
-        sample); its first and last record go into ``self.compression_records``."""
-        ser = self.writer.series()
-        best, key = None, None
-        for g0, a, b, qs in self.loading_curves:
-            k = (round(float(np.max(ser["gamma"][a:b + 1])), 9), qs)
-            if g0 == 0.0 and (key is None or k > key):
-                best, key = (a, b), k
-        if best is None:
-            return {}
-        self.compression_records = list(best)
-        a, b = best
-        return compression_observables(ser["gamma"][a:b + 1], ser["sigma_plate"][a:b + 1])
+        obs, self.compression_records = compression_of(self.writer.series(), self.loading_curves)
+        return obs
+
+
+def compression_of(ser, loading_curves):
+    """Compression observables of the deepest loading curve that starts from gamma = 0, a
+    quasi-static one where two are as deep (a rate curve carries the drag of the moving
+    sample), and its first and last record; ``loading_curves`` are (gamma at the start, first
+    record, last record, quasi-static) per compression."""
+    best, key = None, None
+    for g0, a, b, qs in loading_curves:
+        a, b = int(a), int(b)
+        k = (round(float(np.max(ser["gamma"][a:b + 1])), 9), bool(qs))
+        if g0 == 0.0 and (key is None or k > key):
+            best, key = (a, b), k
+    if best is None:
+        return {}, []
+    a, b = best
+    return compression_observables(ser["gamma"][a:b + 1], ser["sigma_plate"][a:b + 1]), list(best)
 
 
 def make_runner(cfg: C.RunConfig, out, progress=None):

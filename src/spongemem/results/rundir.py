@@ -179,6 +179,7 @@ class RunWriter:
         self.dir.mkdir(parents=True, exist_ok=True)
         (self.dir / "plots").mkdir(exist_ok=True)
         self.config = config
+        self.bins = np.asarray(bins, float)
         B = len(bins)
         groups = {"series": series_columns(len(indenters), B),
                   "cycles": _fix_bins(cycle_columns(), B), "erase": erase_columns(),

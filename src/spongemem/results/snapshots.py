@@ -8,6 +8,7 @@ per node (point data): ``radius`` (m). Coordinates in m, z = 0.
 from __future__ import annotations
 
 from pathlib import Path
+from xml.etree import ElementTree
 
 import meshio
 import numpy as np
@@ -49,6 +50,20 @@ class SnapshotWriter:
         self.entries.append((float(time), name))
         self._pvd()
         return path
+
+    def adopt(self, directory) -> None:
+        """Move the snapshots of another writer's folder (a branch run's, see
+        :mod:`spongemem.protocol.branches`) into this one, after its own, renumbered."""
+        src = Path(directory)
+        pvd = src / "snapshots.pvd"
+        if not pvd.is_file():
+            return
+        for ds in ElementTree.parse(pvd).getroot().iter("DataSet"):
+            old = ds.get("file")
+            name = f"{len(self.entries):04d}_{old.split('_', 1)[1]}"
+            (src / old).replace(self.dir / name)
+            self.entries.append((float(ds.get("timestep")), name))
+        self._pvd()
 
     def _pvd(self):
         rows = "\n".join(f'    <DataSet timestep="{t:.9g}" file="{n}"/>' for t, n in self.entries)

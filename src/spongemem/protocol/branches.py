@@ -1,0 +1,246 @@
+"""The independent branches of a run, in parallel processes.
+
+A ``reset`` step starts the simulation again from the pristine network, so the operations
+from one reset to the next do not depend on those before it: only the settings of earlier
+``solver`` and ``friction`` steps carry over (the runner replays them) and the cycle
+numbering goes on. With ``workers > 1`` each branch runs in a process of its own
+(:class:`~spongemem.protocol.runner.Runner` with a ``span``), into a folder under
+``RUN/branches/``, and the parent merges the branches into the run directory in order, each
+as soon as it and every branch before it have finished: series, cycles, erase and packing
+rows with their record numbers shifted, snapshots renumbered, solver statistics summed.
+The merged run directory is the sequential one, array for array (tested); only the wall
+times in ``step_costs`` differ. An interrupted or failed run keeps every branch that
+finished and the finished cycles of the others.
+
+Each branch's process runs on ``solver.threads`` numba threads, by default the cores divided
+by the workers (at least one), so that the processes do not take turns on the cores. A
+network of fewer than 2 x ``Simulation.NODES_PER_CHUNK`` nodes (the demo's 537) runs in one
+chunk, whose numbers do not depend on the thread count; a larger one is the sequential run
+with the same ``solver.threads``.
+"""
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+from pathlib import Path
+import queue as queues
+import shutil
+import signal
+
+from spongemem.protocol import config as C
+from spongemem.protocol.runner import Runner, compression_of, run_writer
+from spongemem.protocol.steps import build_network, expand
+from spongemem.results.h5 import read_attrs, read_group
+from spongemem.results.snapshots import SnapshotWriter
+
+BRANCHES = "branches"
+
+
+def branch_spans(ops) -> list[tuple[int, int]]:
+    """Operation ranges [lo, hi) of the branches: a new one at every reset outside a cycle
+    (a reset between an indent and its withdraw stays in the branch of the indent)."""
+    starts, open_cycle = [0], False
+    for q, op in enumerate(ops):
+        if op.kind == "reset" and q > 0 and not open_cycle:
+            starts.append(q)
+        open_cycle = {"indent": True, "withdraw": False}.get(op.kind, open_cycle)
+    return list(zip(starts, starts[1:] + [len(ops)]))
+
+
+def default_workers(cfg: C.RunConfig) -> int:
+    """Processes worth using for ``cfg``: its branches, at most the cores (1 for a reduced
+    model, which runs in one)."""
+    if cfg.model is not None:
+        return 1
+    return max(1, min(len(branch_spans(expand(cfg))), os.cpu_count() or 1))
+
+
+def _branch(cfg, out, span, k, messages):
+    """One branch in a child process; reports each finished operation, then the outcome.
+    Ctrl-C reaches the parent only; the parent stops a branch with SIGTERM, which ends it
+    like a KeyboardInterrupt (its run directory closed, its finished cycles kept)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _interrupt_once)
+
+    def progress(frac, text):
+        messages.put(("op", k, text))
+    try:
+        Runner(cfg, out, progress, span).run()
+        messages.put(("done", k, None))
+    except KeyboardInterrupt:
+        messages.put(("done", k, KeyboardInterrupt()))
+    except BaseException as exc:          # noqa: BLE001 (handed to the parent, which raises it)
+        try:
+            messages.put(("done", k, exc))
+        except Exception:                 # noqa: BLE001 (an exception that does not pickle)
+            messages.put(("done", k, RuntimeError(f"branch {k}: {type(exc).__name__}: {exc}")))
+
+
+def _interrupt_once(signum, frame):
+    signal.signal(signum, signal.SIG_IGN)       # a second one must not cut the clean-up
+    raise KeyboardInterrupt
+
+
+class _Merger:
+    """The parent's run directory, fed with finished branch folders in order."""
+
+    def __init__(self, cfg, out):
+        self.writer = run_writer(cfg, build_network(cfg), out)
+        self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots \
+            else None
+        self.attrs = {k: 0 for k in Runner.COUNTS}
+        self.attrs["worst_residual_over_force_scale"] = 0.0
+        self.curves, self.costs = [], {}
+
+    def add(self, d: Path) -> None:
+        h5 = d / "results.h5"
+        if not h5.is_file():
+            return
+        w, base = self.writer, self.writer.records
+        ser = read_group(h5, "series")
+        if len(ser["time"]):
+            w.record_many(ser)
+        for group, shifted in (("cycles", ("first_record", "last_record")),
+                               ("erase", ("record", "since")), ("packing", ())):
+            rows = read_group(h5, group)
+            for i in range(len(next(iter(rows.values())))):
+                row = {k: v[i] for k, v in rows.items()}
+                for k in shifted:
+                    row[k] = row[k] + base
+                {"cycles": w.cycle, "erase": w.erase, "packing": w.packing}[group](row)
+        at = read_attrs(h5)
+        for k in Runner.COUNTS:
+            self.attrs[k] += int(at.get(k, 0))
+        self.attrs["worst_residual_over_force_scale"] = max(
+            self.attrs["worst_residual_over_force_scale"],
+            float(at.get("worst_residual_over_force_scale", 0.0)))
+        self.curves += [(g0, a + base, b + base, qs) for g0, a, b, qs in at.get("loading_curves", [])]
+        for step, kind, *v in at.get("step_costs", []):
+            c = self.costs.setdefault(step, [kind, 0.0, 0, 0, 0])
+            c[1:] = [x + y for x, y in zip(c[1:], v)]
+        if self.snaps is not None:
+            self.snaps.adopt(d / "snapshots")
+
+    def close(self) -> dict:
+        w = self.writer
+        obs, records = compression_of(w.series(), self.curves)
+        w.set_compression(obs)
+        w.close({**self.attrs, "compression_records": records,
+                 "loading_curves": [list(c) for c in self.curves],
+                 "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
+        return w.summary()
+
+
+def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2) -> dict:
+    """Run ``cfg`` into the run directory ``out`` with its branches in up to ``workers``
+    processes (see the module docstring); returns the summary. One branch, one worker or a
+    reduced model run in this process."""
+    from spongemem.protocol.runner import make_runner
+
+    ops = expand(cfg)
+    spans = branch_spans(ops)
+    if workers <= 1 or len(spans) == 1 or cfg.model is not None:
+        return make_runner(cfg, out, progress).run()
+    progress = progress or (lambda frac, text: None)
+    merger = _Merger(cfg, out)
+    tmp = merger.writer.dir / BRANCHES
+    shutil.rmtree(tmp, ignore_errors=True)
+    ctx = mp.get_context("spawn")      # numba's threads do not survive a fork
+    messages = ctx.Queue()
+    waiting, running, ended, merged, done_ops = list(range(len(spans))), {}, {}, 0, 0
+    try:
+        # a kill of the parent must stop and merge the branches too
+        previous = signal.signal(signal.SIGTERM, _interrupt_once)
+    except ValueError:              # not the main thread: no handler, as for a plain run
+        previous = None
+    try:
+        while merged < len(spans):
+            while waiting and len(running) < workers:
+                k = waiting.pop(0)
+                running[k] = ctx.Process(target=_branch, daemon=True,
+                                         args=(cfg, tmp / str(k), spans[k], k, messages))
+                with _threads(cfg.solver.threads or max(1, (os.cpu_count() or 1) // workers)):
+                    running[k].start()
+            try:
+                kind, k, payload = messages.get(timeout=1.0)
+            except queues.Empty:
+                for k, p in list(running.items()):
+                    if not p.is_alive() and k not in ended:    # died without a word
+                        ended[k] = RuntimeError(f"branch {k} (steps from operation "
+                                                f"{spans[k][0]}) died, exit code {p.exitcode}")
+                        running.pop(k)
+            else:
+                if kind == "op":
+                    done_ops += 1
+                    progress(done_ops / len(ops), payload)
+                    continue
+                ended[k] = payload
+                running.pop(k).join()
+            while merged in ended:
+                if ended[merged] is not None:
+                    raise ended[merged]
+                with _signals_held():
+                    merger.add(tmp / str(merged))
+                    merged += 1
+    except BaseException:
+        with _signals_held():
+            _stop(running)
+            while merged < len(spans):      # what the others finished, in order
+                merger.add(tmp / str(merged))
+                merged += 1
+        raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        summary = merger.close()
+        if merged == len(spans):        # every branch folder is in the run directory now
+            shutil.rmtree(tmp, ignore_errors=True)
+    return summary
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """Ctrl-C and SIGTERM wait until the block is done: a branch half merged when the
+    KeyboardInterrupt came would be merged again from its start."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError):     # no POSIX signal masks here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+
+
+@contextlib.contextmanager
+def _threads(n: int):
+    """numba's thread count for the processes started inside: more threads than cores make
+    every parallel region wait for a descheduled thread (a test that takes 14 s alone took
+    over 10 minutes beside another two-thread process)."""
+    saved = os.environ.get("NUMBA_NUM_THREADS")
+    os.environ["NUMBA_NUM_THREADS"] = str(n)
+    try:
+        yield
+    finally:
+        if saved is None:
+            del os.environ["NUMBA_NUM_THREADS"]
+        else:
+            os.environ["NUMBA_NUM_THREADS"] = saved
+
+
+def _stop(running: dict) -> None:
+    """Stop the running branches (they close their files) and wait for them."""
+    for p in running.values():
+        if p.is_alive():
+            p.terminate()
+    for p in running.values():
+        p.join(timeout=30)
+        if p.is_alive():
+            p.kill()
+            p.join()
+
+
+__all__ = ["branch_spans", "default_workers", "run_branches"]
