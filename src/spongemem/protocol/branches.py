@@ -21,12 +21,15 @@ with the same ``solver.threads``.
 from __future__ import annotations
 
 import contextlib
-import multiprocessing as mp
 import os
 from pathlib import Path
+import pickle
 import queue as queues
 import shutil
 import signal
+import subprocess
+import sys
+import threading
 
 from spongemem.protocol import config as C
 from spongemem.protocol.runner import Runner, compression_of, run_writer
@@ -56,25 +59,30 @@ def default_workers(cfg: C.RunConfig) -> int:
     return max(1, min(len(branch_spans(expand(cfg))), os.cpu_count() or 1))
 
 
-def _branch(cfg, out, span, k, messages):
-    """One branch in a child process; reports each finished operation, then the outcome.
-    Ctrl-C reaches the parent only; the parent stops a branch with SIGTERM, which ends it
-    like a KeyboardInterrupt (its run directory closed, its finished cycles kept)."""
+def _child(task: str) -> None:
+    """One branch, in a process of its own (``python -c``, so that no caller's script runs
+    again, as under multiprocessing's spawn): reads (config, span) from ``task``, runs into
+    the folder beside it, prints each finished operation and leaves an exception it raised
+    in ``K.error``. Ctrl-C reaches the parent only; the parent stops a branch with SIGTERM,
+    which ends it like a KeyboardInterrupt (its run directory closed, its cycles kept)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _interrupt_once)
+    task = Path(task)
+    cfg, span = pickle.loads(task.read_bytes())
 
     def progress(frac, text):
-        messages.put(("op", k, text))
+        print(text, flush=True)
     try:
-        Runner(cfg, out, progress, span).run()
-        messages.put(("done", k, None))
+        Runner(cfg, task.with_suffix(""), progress, span).run()
     except KeyboardInterrupt:
-        messages.put(("done", k, KeyboardInterrupt()))
+        sys.exit(130)
     except BaseException as exc:          # noqa: BLE001 (handed to the parent, which raises it)
         try:
-            messages.put(("done", k, exc))
+            blob = pickle.dumps(exc)
         except Exception:                 # noqa: BLE001 (an exception that does not pickle)
-            messages.put(("done", k, RuntimeError(f"branch {k}: {type(exc).__name__}: {exc}")))
+            blob = pickle.dumps(RuntimeError(f"{type(exc).__name__}: {exc}"))
+        task.with_suffix(".error").write_bytes(blob)
+        sys.exit(1)
 
 
 def _interrupt_once(signum, frame):
@@ -146,8 +154,9 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2) -> dict
     merger = _Merger(cfg, out)
     tmp = merger.writer.dir / BRANCHES
     shutil.rmtree(tmp, ignore_errors=True)
-    ctx = mp.get_context("spawn")      # numba's threads do not survive a fork
-    messages = ctx.Queue()
+    tmp.mkdir()
+    threads = cfg.solver.threads or max(1, (os.cpu_count() or 1) // workers)
+    lines: queues.Queue = queues.Queue()
     waiting, running, ended, merged, done_ops = list(range(len(spans))), {}, {}, 0, 0
     try:
         # a kill of the parent must stop and merge the branches too
@@ -158,25 +167,16 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2) -> dict
         while merged < len(spans):
             while waiting and len(running) < workers:
                 k = waiting.pop(0)
-                running[k] = ctx.Process(target=_branch, daemon=True,
-                                         args=(cfg, tmp / str(k), spans[k], k, messages))
-                with _threads(cfg.solver.threads or max(1, (os.cpu_count() or 1) // workers)):
-                    running[k].start()
+                running[k] = _start(cfg, spans[k], tmp / f"{k}.task", threads, k, lines)
             try:
-                kind, k, payload = messages.get(timeout=1.0)
+                k, line = lines.get(timeout=1.0)
             except queues.Empty:
-                for k, p in list(running.items()):
-                    if not p.is_alive() and k not in ended:    # died without a word
-                        ended[k] = RuntimeError(f"branch {k} (steps from operation "
-                                                f"{spans[k][0]}) died, exit code {p.exitcode}")
-                        running.pop(k)
-            else:
-                if kind == "op":
-                    done_ops += 1
-                    progress(done_ops / len(ops), payload)
-                    continue
-                ended[k] = payload
-                running.pop(k).join()
+                continue
+            if line is not None:
+                done_ops += 1
+                progress(done_ops / len(ops), line.rstrip("\n"))
+                continue
+            ended[k] = _outcome(running.pop(k), tmp / f"{k}.task", k, spans[k][0])
             while merged in ended:
                 if ended[merged] is not None:
                     raise ended[merged]
@@ -199,6 +199,40 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2) -> dict
     return summary
 
 
+def _start(cfg, span, task: Path, threads: int, k: int, lines) -> subprocess.Popen:
+    """Start branch ``k``; a thread hands each line it prints (a finished operation) to
+    ``lines`` as (k, line), and (k, None) when it ends. Its numba thread count is ``threads``:
+    more threads than cores make every parallel region wait for a descheduled thread (a test
+    that takes 14 s alone took over 10 minutes beside another two-thread process)."""
+    task.write_bytes(pickle.dumps((cfg, span)))
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+    code = f"from spongemem.protocol.branches import _child; _child({str(task)!r})"
+    with open(task.with_suffix(".log"), "w") as err:
+        p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                             stderr=err, text=True, env=env)
+
+    def read():
+        for line in p.stdout:
+            lines.put((k, line))
+        lines.put((k, None))
+    threading.Thread(target=read, daemon=True).start()
+    return p
+
+
+def _outcome(p: subprocess.Popen, task: Path, k: int, op: int):
+    """None for a branch that finished, else the exception to raise for it."""
+    rc = p.wait()
+    if rc == 0:
+        return None
+    if rc == 130:
+        return KeyboardInterrupt()
+    if task.with_suffix(".error").is_file():
+        return pickle.loads(task.with_suffix(".error").read_bytes())
+    log = task.with_suffix(".log").read_text().strip().splitlines()
+    return RuntimeError(f"branch {k} (from operation {op}) ended with exit code {rc}"
+                        + (f": {log[-1]}" if log else ""))
+
+
 @contextlib.contextmanager
 def _signals_held():
     """Ctrl-C and SIGTERM wait until the block is done: a branch half merged when the
@@ -215,32 +249,17 @@ def _signals_held():
         signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
 
 
-@contextlib.contextmanager
-def _threads(n: int):
-    """numba's thread count for the processes started inside: more threads than cores make
-    every parallel region wait for a descheduled thread (a test that takes 14 s alone took
-    over 10 minutes beside another two-thread process)."""
-    saved = os.environ.get("NUMBA_NUM_THREADS")
-    os.environ["NUMBA_NUM_THREADS"] = str(n)
-    try:
-        yield
-    finally:
-        if saved is None:
-            del os.environ["NUMBA_NUM_THREADS"]
-        else:
-            os.environ["NUMBA_NUM_THREADS"] = saved
-
-
 def _stop(running: dict) -> None:
     """Stop the running branches (they close their files) and wait for them."""
     for p in running.values():
-        if p.is_alive():
+        if p.poll() is None:
             p.terminate()
     for p in running.values():
-        p.join(timeout=30)
-        if p.is_alive():
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
             p.kill()
-            p.join()
+            p.wait()
 
 
 __all__ = ["branch_spans", "default_workers", "run_branches"]
