@@ -11,12 +11,17 @@ relaxing (the 1 k and 10 k states come to rest; the 50 k one does not, see ``_co
 line prints the rebuilds and the largest node speed), and is cached under ``/tmp`` per
 version of the engine sources (``--no-cache`` rebuilds it; the 50 k-node state takes about
 15 minutes).
+The 50 k packing compressed in one piece is not at rest; for the cost per step against N at
+the same contact density, the benchmark also times 5 copies of the settled 10 k packing side
+by side (``tiled``: each copy's contact history carried over, the copies pressing on each
+other at the seams, relaxed again; 49 k nodes).
 Timings are the best of three repeats.
-Run: ``python benchmarks/bench_engine.py [--quick] [--no-cache]``.
+Run: ``python benchmarks/bench_engine.py [--quick | --tiled] [--no-cache]``.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import math
 import os
@@ -35,8 +40,8 @@ from spongemem.engine.model import stable_dt
 SIZES = {1_000: (10, 9), 10_000: (32, 28), 50_000: (72, 63)}
 
 
-def _sim(cells, threads, mu=0.5):
-    net = sm.honeycomb(*cells, perturbation=0.05, seed=1)
+def _sim(cells, threads, mu=0.5, net=None):
+    net = net if net is not None else sm.honeycomb(*cells, perturbation=0.05, seed=1)
     return Simulation(net, contact=Contact(mu=mu), floor=Floor(mu=mu),
                       plates=(Plate(0.0, "left", mu=mu), Plate(net.width, "right", mu=mu)),
                       threads=threads, mass_scale=100.0, damping=20.0)
@@ -119,8 +124,65 @@ def compressed(cells, gamma, threads, cache=True, mu=0.5):
     return _load(_sim(cells, threads, mu), fn)
 
 
-def node_steps(cells, threads, gamma, steps, cache=True):
-    sim = compressed(cells, gamma, threads, cache)
+TILES = 5      # copies of the 10 k packing side by side: a 50 k-node packing at rest
+
+
+def _tile(net, k):
+    """``k`` copies of ``net`` side by side, not joined (pristine copies L0 apart)."""
+    N, R = net.n_nodes, net.n_rods
+    shifted = lambda a, step: np.concatenate([a + i * step for i in range(k)])  # noqa: E731
+    ptr = lambda p, step: np.concatenate([p[:1]] + [p[1:] + i * step for i in range(k)])  # noqa: E731
+    per_rod = {f: np.tile(getattr(net, f), k) for f in ("rod_radius", "rod_E", "rod_nu",
+                                                         "rod_rho", "rod_tau")}
+    return dataclasses.replace(
+        net, nodes=np.concatenate([net.nodes + [i * net.width, 0.0] for i in range(k)]),
+        rod_ptr=ptr(net.rod_ptr, len(net.rod_nodes)), rod_nodes=shifted(net.rod_nodes, N),
+        junction_ptr=ptr(net.junction_ptr, len(net.junction_rods)),
+        junction_rods=shifted(net.junction_rods, R), junction_ends=np.tile(net.junction_ends, k),
+        junction_node=shifted(net.junction_node, N), width=k * net.width, **per_rod)
+
+
+def tiled(cells, copies, gamma, threads, cache=True, mu=0.5):
+    """``copies`` of the settled state of ``cells`` at ``gamma`` side by side between the
+    plates (each copy's rod-rod contact history and its plate contacts at the outer plates
+    kept; at the seams the copies press on each other instead of on a plate), relaxed and
+    cached: a contact-dense packing of ``copies`` x the nodes at the same contacts per node,
+    at rest, for the cost per step against N."""
+    fn = _state_file(cells, gamma, mu).replace(".npz", f"_x{copies}.npz")
+    base = compressed(cells, gamma, 1, cache, mu)
+    net = _tile(base.network, copies)
+    if cache and os.path.exists(fn):
+        return _load(_sim(cells, threads, mu, net), fn)
+    sim = _sim(cells, 1, mu, net)
+    N, S = base.model.n_nodes, len(base.model.seg)
+    assert np.array_equal(sim.model.seg[S:2 * S], base.model.seg + N)   # copy-major segments
+    p0, p1 = base.plates[0].position[0], base.plates[1].position[0]
+    sim.x[:] = np.concatenate([base.x + [i * (p1 - p0), 0.0] for i in range(copies)])
+    sim.xp[:] = sim.x
+    sim.plates[0].position[:] = base.plates[0].position
+    sim.plates[1].position[:] = (p0 + copies * (p1 - p0), base.plates[1].position[1])
+    b, nl = base.neighbors, sim.neighbors
+    nl.ptr = np.concatenate([b.ptr[:1]] + [b.ptr[1:] + i * len(b.j) for i in range(copies)])
+    nl.j = np.concatenate([b.j + i * S for i in range(copies)])
+    nl.xi, nl.st = np.tile(b.xi, copies), np.tile(b.st, copies)
+    nl.build(sim.x)
+    for q, k in ((0, 0), (1, copies - 1)):      # the outer plates' contacts
+        sim.hist_pl[k * N:(k + 1) * N, q] = base.hist_pl[:, q]
+        sim.hst_pl[k * N:(k + 1) * N, q] = base.hst_pl[:, q]
+    sim._evaluate(0.0)
+    spent, res = 0, None
+    while spent < 30_000 and not (res and res.converged):
+        res = sim.relax(method="precon", max_iter=30_000 - spent)
+        spent += res.force_evaluations
+    print(f"  (built {copies} copies of the gamma = {gamma} state of {cells}: relaxed "
+          f"{res.converged}, {spent} evaluations)")
+    _save(sim, fn)
+    return _load(_sim(cells, threads, mu, net), fn)
+
+
+def node_steps(cells, threads, gamma, steps, cache=True, copies=1):
+    sim = compressed(cells, gamma, threads, cache) if copies == 1 else \
+        tiled(cells, copies, gamma, threads, cache)
     sim.run(20)
     best = 0.0
     b0 = sim.neighbors.builds
@@ -206,6 +268,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="only the 1 k and 10 k networks")
     ap.add_argument("--no-cache", action="store_true", help="rebuild the compressed states")
+    ap.add_argument("--tiled", action="store_true", help="only the contact-dense 10 k network "
+                    "and its 50 k tiling (no 50 k compression, no relaxations)")
     args = ap.parse_args()
     cache = not args.no_cache
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
@@ -215,15 +279,23 @@ def main():
     print(f"parallel reference: a trivial prange loop runs {parallel_reference():.2f}x faster "
           "on two threads than on one on this machine (it streams 80 MB from memory: a "
           "comparison, not a bound for the kernels' speed-up)")
-    sizes = [1_000, 10_000] if args.quick else list(SIZES)
-    for n in sizes:
-        for gamma in (0.0, 0.6):
+    # (size, strains, copies): the 50 k packing compressed as one is not at rest (see
+    # _compress); TILES copies of the 10 k one side by side are, at its contacts per node
+    rows = [(n, (0.0, 0.6), 1) for n in ([1_000, 10_000] if args.quick else list(SIZES))]
+    if args.tiled:
+        rows = [(10_000, (0.6,), 1)]
+    if not args.quick:
+        rows.append((10_000, (0.6,), TILES))
+    for n, strains, copies in rows:
+        if copies > 1:
+            print(f"{copies} copies of the 10 k packing side by side:")
+        for gamma in strains:
             for threads in (1, 2):
                 if threads > numba.config.NUMBA_NUM_THREADS:
                     continue
-                steps = max(200, int(1e7 / n))
+                steps = max(200, int(1e7 / (n * copies)))
                 N, rate, cont, builds, chunks, vmax = node_steps(SIZES[n], threads, gamma, steps,
-                                                                 cache)
+                                                                 cache, copies)
                 # the VM's second core is not always there: the reference loop, timed right
                 # after, says how much two threads could gain at that moment
                 extra = "" if threads == 1 else (f"  {rate / one:.2f}x one thread (reference "
@@ -234,6 +306,8 @@ def main():
                       f"contacts = {cont:6d} ({cont / N:.3f}/node)  {steps} steps  "
                       f"rebuilds = {builds}  v_max {vmax:.1e} m/s  {rate / 1e6:7.2f} M "
                       f"node-steps/s{extra}")
+    if args.tiled:
+        return
     print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
           "converged to rtol = 1e-4):")
     problems = [(1_000, 0.3, 0.0, 0.002, True), (1_000, 0.3, 0.0, 0.01, False),
