@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spongemem.demo import demo_config
+from spongemem.demo import BRANCH_START, demo_config
 from spongemem.protocol import Runner, parse_config
 from spongemem.protocol.branches import branch_spans, run_branches
 from spongemem.protocol.steps import expand
@@ -27,7 +27,7 @@ def test_branches_start_at_resets_outside_cycles():
                                {"type": "reset"}, {"type": "withdraw"}, {"type": "reset"}]))
     kinds = [op.kind for op in ops]
     assert branch_spans(ops) == [(0, 3), (3, 7), (7, 8)] and kinds[3] == kinds[7] == "reset"
-    assert len(branch_spans(expand(demo_config()))) == 4
+    assert len(branch_spans(expand(demo_config()))) == len(BRANCH_START) == 5
 
 
 def test_parallel_branches_give_the_sequential_run(tmp_path):

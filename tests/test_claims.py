@@ -129,7 +129,7 @@ def test_dissipation_is_fitted_on_loops_into_the_erased_sample():
     fresh_loop = 1e-6 * (Ic / mm) ** 2
     dE = np.where([1, 1, 1, 0, 0], fresh_loop, 1e-6 * Ic / mm)
 
-    def claim(compressed_before):
+    def claim(compressed_before, motion=None):
         first = 10 * np.arange(1, 6) + 5
         phase = np.full(60, PHASES.index("load"))
         for c in compressed_before:
@@ -137,6 +137,8 @@ def test_dissipation_is_fitted_on_loops_into_the_erased_sample():
         cyc = {"index": list(range(5)), "gamma": [0.6] * 5, "mu": [0.5] * 5, "I_c": Ic,
                "dissipated_energy": dE, "protocol": ["P1", "P1", "P2", "P2", "P2"],
                "first_record": first}
+        if motion is not None:
+            cyc["motion"] = motion
         return _dissipation(_Run({"cycles": cyc, "series": {"phase": phase}, "summary": {}}))
 
     c = claim([0, 1, 2])
@@ -144,6 +146,9 @@ def test_dissipation_is_fitted_on_loops_into_the_erased_sample():
     assert "P1 loops, 3 cycles" in c.measured
     c = claim([0, 1])        # no compression before the P2: two fresh depths, P2 stands in
     assert "P2, 3 cycles" in c.measured and c.status == "fails"
+    # a quasi-static P2 is not fitted with rate P1 loops: two fresh depths of one motion
+    c = claim([0, 1, 2], ["rate", "rate"] + ["quasistatic"] * 3)
+    assert "P2, 3 cycles" in c.measured
 
 
 def test_console_summary_fits_80_columns_and_lists_the_claims(tmp_path):
@@ -179,15 +184,22 @@ def test_friction_claim_needs_a_frictional_dent_and_a_frictionless_spring_back()
     import numpy as np
     from spongemem.analysis.claims import _elastic, _frictionless, _Run
 
-    def run(ratio_mu, ratio_0, gamma=0.6):
+    def run(ratio_mu, ratio_0, gamma=0.6, quasistatic=None):
         cyc = {"index": [0, 1], "gamma": [gamma, gamma], "mu": [0.5, 0.0], "I_c": [1e-3, 1e-3],
                "I_d_surface": [1e-3 * ratio_mu, 1e-3 * ratio_0], "protocol": ["P2", "P2"]}
+        if quasistatic is not None:      # a frictional quasi-static cycle beside them
+            cyc = {k: v + [v[0]] for k, v in cyc.items()}
+            cyc["I_d_surface"][2] = 1e-3 * quasistatic
+            cyc["motion"] = ["rate", "rate", "quasistatic"]
         return _Run({"cycles": cyc, "series": {}, "summary": {"config": {"network": {"l": 5e-4}}}})
 
     assert _frictionless(run(0.3, 0.01)).status == "holds"
     assert _frictionless(run(0.3, 0.1)).status == "fails"         # more than a quarter
     assert _frictionless(run(0.3, -0.05)).status == "fails"       # ended above the reference
     assert _frictionless(run(-0.04, -0.19)).status == "fails"     # no frictional dent
+    # the frictionless rate control is compared with the frictional rate cycle only: with
+    # the quasi-static one (-0.2) in the mean, 0.02 would be more than a quarter of 0.05
+    assert _frictionless(run(0.3, 0.02, quasistatic=-0.2)).status == "holds"
     assert _elastic(run(0.001, 0.0, gamma=0.1)).status == "holds"
     assert _elastic(run(-0.05, 0.0, gamma=0.1)).status == "fails"
 
@@ -221,3 +233,47 @@ def test_erase_correlation_leaves_out_records_out_of_equilibrium():
     del ser["residual"]
     corr_all, _, out_all = _loading_correlation(_Run(run), 0, 1)
     assert out_all == 0 and corr_all < 0.9
+
+
+def test_return_point_claim_is_decided_by_the_quasi_static_sequence(monkeypatch):
+    """Claim 9: P2 sequences are split by the punch's motion; where a run has a quasi-static
+    one (the paper's slow indentation) it decides, and the rate one is reported beside it;
+    a run without the motion column (older files) is judged on all its sequences."""
+    import numpy as np
+    from spongemem.analysis.claims import _return_point, _Run
+
+    I = np.linspace(0.0, 3e-3, 121)
+    virgin = 5.0 * I ** 1.5
+    Ics = (1e-3, 2e-3, 3e-3)
+
+    def reload(d, Ip, scale):
+        return scale * 5.0 * Ip ** 1.5 * np.clip((d - 0.3 * Ip) / (0.7 * Ip), 0, None) ** 2
+
+    def branches(scale):
+        out, prev = [], 0.0
+        for Ic in Ics:
+            m = I <= Ic + 1e-15
+            f = virgin[m].copy()
+            if prev:
+                r = I[m] <= prev + 1e-15
+                f[r] = reload(I[m][r], prev, scale)
+            out.append((I[m], f))
+            prev = Ic
+        return out
+
+    curves = branches(1.3) + branches(1.0)       # the rate sequence hardens, the other not
+
+    def claim(motion):
+        cyc = {"index": list(range(6)), "gamma": [0.6] * 6, "mu": [0.5] * 6,
+               "I_c": list(Ics) * 2, "protocol": ["P2"] * 6, "first_record": np.arange(6)}
+        if motion is not None:
+            cyc["motion"] = motion
+        run = _Run({"cycles": cyc, "series": {"phase": np.zeros(0)}, "summary": {}})
+        monkeypatch.setattr(_Run, "branch", lambda self, c, phase: curves[c])
+        return _return_point(run)
+
+    c = claim(["rate"] * 3 + ["quasistatic"] * 3)
+    assert c.status == "holds" and c.measured.startswith("quasi-static: joins")
+    assert "rate: joins the pristine envelope at I_c^(n-1) within 30 %" in c.measured
+    assert claim(["quasistatic"] * 3 + ["rate"] * 3).status == "fails"   # the hardening one
+    assert claim(None).status == "fails"          # both sequences, judged together

@@ -67,7 +67,7 @@ _WORKERS_HELP = ("Processes for the config's branches (the steps from one reset 
                  "an integer >= 1; the run directory is the same as with 1.")
 
 
-def _execute(cfg, out: Path, title: str, appendix: str = "", workers: int = 1):
+def _execute(cfg, out: Path, title: str, appendix: str = "", workers: int = 1, start=None):
     """Run a config with a progress bar, then write plots and report and print the cycles."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -87,7 +87,7 @@ def _execute(cfg, out: Path, title: str, appendix: str = "", workers: int = 1):
                       TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
                       console=con, transient=False) as prog:
             task = prog.add_task(title, total=1.0)
-            run_branches(cfg, out, progress=progress, workers=workers)
+            run_branches(cfg, out, progress=progress, workers=workers, start=start)
             latch.check()
     except InputError as exc:
         _fail(str(exc), 2)
@@ -149,11 +149,12 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
          seed: int = typer.Option(1, "--seed", help="Network seed, an integer >= 0 (the "
                                   "report's seed table compares 1, 2 and 3)."),
          workers: int = typer.Option(None, "--workers", help=_WORKERS_HELP + " Default: one "
-                                     "per branch (4), at most the cores.")):
+                                     "per branch (5), at most the cores.")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), plastic P1, and the plastic P2 again with
-    mu = 0 (four branches, run in parallel on the cores there are)."""
-    from spongemem.demo import GEOMETRY_NOTE, MOTION_NOTE, demo_config
+    mu = 0, and the plastic P2 quasi-statically (five branches, run in parallel on the cores
+    there are)."""
+    from spongemem.demo import BRANCH_START, GEOMETRY_NOTE, MOTION_NOTE, demo_config
     from spongemem.studies import copy_shipped_figures, shipped_tables
 
     if seed < 0:
@@ -162,7 +163,7 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
     _execute(cfg, out, "demo",
              appendix="## The demo's geometry, its motion and the parameter studies\n\n"
              + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables(),
-             workers=_workers(workers, cfg))
+             workers=_workers(workers, cfg), start=BRANCH_START)
     copy_shipped_figures(out)        # the report links them
 
 

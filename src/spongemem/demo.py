@@ -4,10 +4,12 @@ On a 2D honeycomb: compress to an elastic strain and run P2; release; compress t
 strain and run P2; from the pristine network, quasi-statically, compress to the plastic strain,
 indent, withdraw, release, re-compress and indent again (the erase check); P1 at the plastic
 strain to 1 and 3 rod lengths (with the first plastic P2 cycle, the paper's loops of fig.
-2c-d); then from the
-pristine network the same plastic P2 with rod-rod mu = 0 (friction is the cause; the plates,
-floor and punch keep mu = 0.5, since with frictionless plates the whole sample slides and
-re-buckles under the punch, which is a different experiment).
+2c-d); the plastic P2 quasi-statically from the pristine network (the paper's slow
+indentation: return-point memory); then from the pristine network the same plastic P2 with
+rod-rod mu = 0 (friction is the cause; the plates, floor and punch keep mu = 0.5, since with
+frictionless plates the whole sample slides and re-buckles under the punch, which is a
+different experiment). Each ``reset`` starts a branch; ``spongemem demo`` runs the five in
+parallel (:mod:`spongemem.protocol.branches`).
 """
 from __future__ import annotations
 
@@ -52,11 +54,23 @@ def demo_dict(quick: bool = False, seed: int = 1) -> dict:
             # dissipation against depth (claim 6), at the rate, after the erase check so that
             # its rate re-compressions are not the erase check's
             {"type": "reset"}, p1,
+            # the paper's slow indentation: the plastic P2 again, quasi-statically (plates in
+            # jumps of r, the punch in jumps of l/4, each relaxed): return-point memory
+            # (claim 9), which the rate P2 above does not show (MOTION_NOTE)
+            {"type": "reset"}, {**qs, "depth_increment": L / 4},
+            {"type": "compress", "gamma": PLASTIC}, p2, rate,
             # the control: rod-rod friction off, plates, floor and punch unchanged
             {"type": "reset"}, {"type": "friction", "mu": 0.0, "bodies": False},
             {"type": "compress", "gamma": PLASTIC}, p2_short,
         ],
     }
+
+
+# the order in which ``spongemem demo`` starts its five branches (0 elastic and plastic P2,
+# 1 erase check, 2 P1, 3 quasi-static P2, 4 mu = 0: 43, 38, 30, 26 and 25 s on session 18's
+# VM): on two cores 0 then 1 run on one, 2, 3 and 4 on the other, and both end at about 81 s
+# (started in the config's order, the mu = 0 branch ran last, alone, to 93 s)
+BRANCH_START = (0, 2, 3, 1, 4)
 
 
 def demo_config(quick: bool = False, seed: int = 1) -> RunConfig:
@@ -72,8 +86,9 @@ l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. It was firs
 (sessions 3-7) from single-seed probes with an earlier rod-rod contact rule, on which only
 this honeycomb with thick struts kept dents of more than 0.1 I_c. The networks study
 (`python -m spongemem.studies.networks`, table below, session 16-17) repeats the choice
-with the current engine: the demo's whole protocol on 10 x 5 cells of four networks, network
-seeds 1-3. The demo's honeycomb holds the most claims (14 of 27): it springs back at
+with the current engine: the demo's whole protocol (as it was before session 18 added the
+quasi-static P2 branch: its claim 9 is the rate P2's) on 10 x 5 cells of four networks,
+network seeds 1-3. The demo's honeycomb holds the most claims (14 of 27): it springs back at
 gamma = 0.1 (I_d/I_c <= 0.004) and keeps the largest dents at 0.6 (0.15-0.33 I_c), but it
 grows 18-33 % taller at 0.6 and part of its underside stands 0.4-1.05 mm off the floor.
 Turned by 90 degrees (a rod family along the compression axis, Gibson-Ashby's X2 loading)
@@ -197,10 +212,16 @@ change showed:
   (20-30 mN/mm) and fluctuates by about 30 % from rod to rod, so a shift of the reload by
   l/5 in depth is 20 % in force; presumably a punch moving at a constant rate leaves the
   packing shifted by that much (not
-  examined further). The demo keeps the punch at I_n = 0.05 (claims 2-4 hold there in the
-  motion study; a quasi-static plastic P2 keeps claims 2, 5 and 9 but loses 3, whose
-  frictionless dent at 3 l is 0.035 I_c, and 4, with no grip, and costs about 50 s more),
-  so its claim 9 row is a rate result. Quasi-statically the
+  examined further). Nor is it the punch's motion alone: on the rate-compressed sample a
+  quasi-static P2 (punch in jumps of l/16 or l/8, session 18) joins within 12-36 % over
+  seeds 1-3, as at the rate; the quasi-static packing is what remembers. The paper indents
+  slowly (0.1 mm/s) to see the elastic response, so since session 18 the demo runs its
+  plastic P2 both ways, in branches of their own: at I_n = 0.05 (claims 2-4 are measured
+  there: a quasi-static mu = 0 control keeps 0.035 I_c at 3 l on seed 1, 0.075-0.30 on
+  seeds 2 and 3, held by the plates' and floor's friction, and the quasi-static sample
+  showed no grip on seeds 1 and 3) and quasi-statically from the pristine network (25 s
+  more work; claim 9 is decided on that sequence and reports the rate one beside it).
+  Quasi-statically the
   surface after the deepest cycle can also end above the reference (seed 2: I_d/I_c = -0.17
   after the P1 indentation to 3 l of session 10's dissipation study; -0.16 after the P2 to
   3 l of the return-point studies of sessions 8, 11 and 12, 0.28 in session 10's), as if the
@@ -210,9 +231,15 @@ change showed:
 
 The demo config with network seed 1 (the default), 2 and 3, one run each, is the seeds
 study (`python -m spongemem.studies.seeds`, table below: every claim of every run with what
-was measured; the same runs as `spongemem demo --seed N`). In session 14, as in session 13, claims
-1, 2 and 8 held on all three seeds, claim 5 on two, claims 3, 4 and 6 on one each, claims 7
-and 9 on none (in sessions 11 and 12 claim 5 on one):
+was measured; the same runs as `spongemem demo --seed N`). In session 18, with the
+quasi-static P2 branch, claims 1, 8 and 9 held on all three seeds, claims 2, 4 and 5 on two,
+claims 3 and 6 on one, claim 7 on none (17 of 27). The quasi-static P2 decided claim 9 on
+all three (join errors 7, 4, 10 %; the rate P2 beside it 10, 22, 24 %), failed claim 2 on
+seed 2 (I_d/I_c = -0.163 after its third cycle: the surface ended above the reference) and
+gave seed 2 its grip (-5.62 mN, on that cycle's withdrawal). In session 14, as in session
+13, without that branch, claims 1, 2 and 8 held on all three seeds, claim 5 on two, claims
+3, 4 and 6 on one each, claims 7 and 9 on none (14 of 27; in sessions 11 and 12 claim 5 on
+one):
 
 - **Claim 5 (erase)** passes its node test on all three (node RMS 0.0006-0.0025 l) and its
   dent test (1 % left at most), its surface test on seeds 1 and 3 (0.007 and 0.075 l; seed

@@ -56,6 +56,10 @@ class _Run:
     def col(self, k):
         return np.asarray(self.cyc[k], float) if self.n else np.zeros(0)
 
+    def text(self, k):
+        """A string column ('' throughout for a file written before it existed)."""
+        return [str(v) for v in self.cyc.get(k, [""] * self.n)]
+
     def ratio(self):
         return self.col("I_d_surface") / self.col("I_c")
 
@@ -102,12 +106,13 @@ def _plastic(r: _Run) -> Claim:
 
 
 def _frictionless(r: _Run) -> Claim:
-    rat, Ic = r.ratio(), r.col("I_c")
+    rat, Ic, motion = r.ratio(), r.col("I_c"), np.array(r.text("motion"))
     zero = np.nonzero(r.state("frictionless"))[0]
     plastic = np.nonzero(_plastic_cycles(r))[0]
     pairs = []
     for c in zero:
-        same = plastic[np.isclose(Ic[plastic], Ic[c], rtol=1e-3)]
+        # the same run with mu = 0: the same depth, the punch moved the same way
+        same = plastic[np.isclose(Ic[plastic], Ic[c], rtol=1e-3) & (motion[plastic] == motion[c])]
         if same.size:
             pairs.append((rat[c], float(np.mean(rat[same]))))
     # a frictionless surface left above the reference has not sprung back, and a frictional
@@ -204,9 +209,15 @@ def _dissipation(r: _Run) -> Claim:
     # the paper's fig. 2d: loops of indentations into the erased, re-compressed sample: P1
     # cycles and the first cycle of every P2 sequence (the same protocol); without three such
     # depths all plastic P2 cycles stand in, whose loops start from the previous dent
+    # (one motion: loops of a quasi-static punch dissipate less than at a rate, and a fit
+    # across both would measure the difference; the P1 cycles' motion, else the first's)
     plastic = r.state("plastic") & (r.col("I_c") > 0) & (r.col("dissipated_energy") > 0)
     fresh = plastic & (r.protocol("P1") | (r.protocol("P2") & _fresh(r)))
+    motion = np.array(r.text("motion"))
     for name, sel, depths in (("P1 loops", fresh, 3), ("P2", plastic & r.protocol("P2"), 2)):
+        if sel.any():
+            ref = motion[sel & r.protocol("P1")] if (sel & r.protocol("P1")).any() else motion[sel]
+            sel = sel & (motion == ref[0])
         if np.unique(np.round(r.col("I_c")[sel], 9)).size >= depths:
             break
     else:
@@ -362,29 +373,42 @@ def return_point_memory(curves, tol: float = 0.1):
 
 def _return_point(r: _Run) -> Claim:
     """P2 loading curves stay below the pristine envelope up to the previous I_c and meet it
-    there within 10 %, in every sequence of plastic P2 cycles (same gamma and mu, growing I_c,
-    no other cycle or compression between)."""
+    there within 10 %, in every sequence of plastic P2 cycles (same gamma, mu and motion,
+    growing I_c, no other cycle or compression between). The paper indents slowly (0.1 mm/s,
+    to see the elastic response): where the run has quasi-static sequences, they decide;
+    the others are reported beside them."""
     p2 = np.nonzero(r.protocol("P2") & r.state("plastic"))[0]
     fresh = _fresh(r)
-    g, mu, Ic = r.col("gamma"), r.col("mu"), r.col("I_c")
-    seqs, worst, below, n = [], -math.inf, True, 0
+    g, mu, Ic, motion = r.col("gamma"), r.col("mu"), r.col("I_c"), r.text("motion")
+    seqs = []
     for c in p2:
         s = seqs[-1] if seqs else None
         if s and c == s[-1] + 1 and not fresh[c] and np.isclose(g[c], g[s[-1]], atol=1e-3) \
-                and mu[c] == mu[s[-1]] and Ic[c] > Ic[s[-1]]:
+                and mu[c] == mu[s[-1]] and motion[c] == motion[s[-1]] and Ic[c] > Ic[s[-1]]:
             s.append(c)
         else:
             seqs.append([c])
+    res = {}       # motion: [worst join error, stayed below, cycles checked]
     for s in seqs:
-        e, b, k = return_point_memory([(r.col("I_c")[c], *r.branch(c, "load")) for c in s])
+        e, b, k = return_point_memory([(Ic[c], *r.branch(c, "load")) for c in s])
         if k:
-            worst, below, n = max(worst, e), below and b, n + k
-    if not n:
+            w = res.setdefault(motion[s[0]], [-math.inf, True, 0])
+            w[:] = [max(w[0], e), w[1] and b, w[2] + k]
+    if not res:
         return Claim(9, "return-point memory in P2", "-", "", "n/a")
-    return Claim(9, "return-point memory in P2",
-                 f"joins the pristine envelope at I_c^(n-1) within {100 * worst:.0f} % "
-                 f"(worst of {n} cycles); {'stays' if below else 'does not stay'} below it before",
-                 "below the envelope until I_c^(n-1), then joins it within 10 %",
+
+    def said(m, w):
+        name = {"quasistatic": "quasi-static", "": "P2"}.get(m, m)
+        return (f"{name}: joins the pristine envelope at I_c^(n-1) within {100 * w[0]:.0f} % "
+                f"(worst of {w[2]} cycles); {'stays' if w[1] else 'does not stay'} below it "
+                "before")
+    key = "quasistatic" if "quasistatic" in res else None
+    worst, below = (res[key][0], res[key][1]) if key else \
+        (max(w[0] for w in res.values()), all(w[1] for w in res.values()))
+    order = sorted(res, key=lambda m: m != key)
+    return Claim(9, "return-point memory in P2", "; ".join(said(m, res[m]) for m in order),
+                 "below the envelope until I_c^(n-1), then joins it within 10 % (quasi-static "
+                 "P2 where the run has it: the paper's slow indentation)",
                  _status(below and worst <= 0.1))
 
 

@@ -140,10 +140,13 @@ class _Merger:
         return w.summary()
 
 
-def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2) -> dict:
+def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
+                 start: tuple[int, ...] | None = None) -> dict:
     """Run ``cfg`` into the run directory ``out`` with its branches in up to ``workers``
     processes (see the module docstring); returns the summary. One branch, one worker or a
-    reduced model run in this process."""
+    reduced model run in this process. ``start``: the order in which the branches start
+    (default: the config's; the longest first keeps the processes busy to the end); they
+    are merged in the config's order whatever it is."""
     from spongemem.protocol.runner import make_runner
 
     ops = expand(cfg)
@@ -157,7 +160,10 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2) -> dict
     tmp.mkdir()
     threads = cfg.solver.threads or max(1, (os.cpu_count() or 1) // workers)
     lines: queues.Queue = queues.Queue()
-    waiting, running, ended, merged, done_ops = list(range(len(spans))), {}, {}, 0, 0
+    waiting = list(start) if start is not None else list(range(len(spans)))
+    if sorted(waiting) != list(range(len(spans))):
+        raise ValueError(f"start must order the branches 0..{len(spans) - 1}, got {start}")
+    running, ended, merged, done_ops = {}, {}, 0, 0
     try:
         # a kill of the parent must stop and merge the branches too
         previous = signal.signal(signal.SIGTERM, _interrupt_once)

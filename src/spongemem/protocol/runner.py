@@ -44,6 +44,7 @@ class _Cycle:
     first: int
     depth: float = 0.0
     profile_max: np.ndarray = field(default=None)
+    motion: str = "rate"
 
 
 def run_writer(cfg: C.RunConfig, net, out) -> RunWriter:
@@ -378,7 +379,8 @@ class Runner:
 
     def _indent(self, op, cycle_index):
         self._ensure_zero(op.names)
-        cyc = _Cycle(cycle_index, op.protocol, op.names, self.writer.records, op.value)
+        cyc = _Cycle(cycle_index, op.protocol, op.names, self.writer.records, op.value,
+                     motion=self.mode)
         targets = [(self._indenter(n), np.array([self._indenter(n).position[0],
                                                  self.zero[n] - op.value])) for n in op.names]
         self._move(targets, op, cycle_index, "load", self.l / self.cfg.output.samples_per_rod)
@@ -410,7 +412,9 @@ class Runner:
             self.sites.append((float(ind.position[0]), hw))
             self.writer.cycle({
                 "index": cyc.index, "protocol": cyc.protocol, "indenter": n,
-                "gamma": self.sim.gamma, "mu": self.mu, **ob, "I_d_surface": I_d_s,
+                "gamma": self.sim.gamma, "mu": self.mu,
+                "motion": cyc.motion if cyc.motion == self.mode else "mixed", **ob,
+                "I_d_surface": I_d_s,
                 "D": paper["D"], "D_err": paper["D_err"], "D_free": free["D"],
                 "A_free": free["A"], "x": float(ind.position[0]), "half_width": hw,
                 "first_record": cyc.first, "last_record": last - 1,

@@ -59,6 +59,8 @@ def cycle_columns() -> dict:
         "indenter": c((), ("cycle",), "", "indenter name", "str"),
         "gamma": c((), ("cycle",), "1", "strain during the cycle"),
         "mu": c((), ("cycle",), "1", "rod-rod friction coefficient"),
+        "motion": c((), ("cycle",), "", "how the indenter moved: rate, quasistatic, mixed "
+                    "('' for a rig's or a reduced model's record)", "str"),
         "I_c": c((), ("cycle",), "m", "maximum depth"),
         "I_d_force": c((), ("cycle",), "m", "depth where F_ind returns to 0 (NaN: never)"),
         "I_d_surface": c((), ("cycle",), "m", "residual dent below the reference profile"),
@@ -142,7 +144,7 @@ def indenter_cycle(**known) -> dict:
     profile-based ones (D and its fits, x, footprint) and single-bin NaN profiles."""
     one = np.array([np.nan])
     row = {"I_d_surface": np.nan, "D": np.nan, "D_err": np.nan, "D_free": np.nan,
-           "A_free": np.nan, "x": np.nan, "half_width": np.nan, "mu": np.nan,
+           "A_free": np.nan, "x": np.nan, "half_width": np.nan, "mu": np.nan, "motion": "",
            "profile_max": one, "profile_after": one, "reference": one}
     row.update(known)
     return row

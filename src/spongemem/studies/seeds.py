@@ -2,8 +2,9 @@
 of the demo's network, with what was measured.
 
 Runs the demo's config (``spongemem demo --seed N``: elastic and plastic P2, the erase check,
-plastic P1, the plastic P2 with rod-rod mu = 0) on network seeds 1-3 and checks the claims on
-each run (:func:`spongemem.analysis.claims.evaluate`). Each row is one claim of one run. Run::
+plastic P1, the plastic P2 quasi-statically, the plastic P2 with rod-rod mu = 0; its branches
+in parallel, as the demo) on network seeds 1-3 and checks the claims on each run
+(:func:`spongemem.analysis.claims.evaluate`). Each row is one claim of one run. Run::
 
     python -m spongemem.studies.seeds [--out DIR]
 
@@ -16,8 +17,9 @@ from pathlib import Path
 import tempfile
 
 from spongemem.analysis.claims import evaluate
-from spongemem.demo import L, demo_dict
-from spongemem.protocol import parse_config, run_config
+from spongemem.demo import BRANCH_START, L, demo_dict
+from spongemem.protocol import parse_config
+from spongemem.protocol.branches import default_workers, run_branches
 from spongemem.results.rundir import load_run
 from spongemem.studies import run_study
 
@@ -29,7 +31,9 @@ def _rows():
         d = demo_dict(seed=seed)
         d["output"]["snapshots"] = False
         with tempfile.TemporaryDirectory() as tmp:
-            run_config(parse_config(d), Path(tmp) / "run")
+            cfg = parse_config(d)
+            run_branches(cfg, Path(tmp) / "run", workers=default_workers(cfg),
+                         start=BRANCH_START)
             claims = evaluate(load_run(Path(tmp) / "run"))
         for c in claims:
             yield [str(seed), str(c.number), c.title, c.measured, c.status]
