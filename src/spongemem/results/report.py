@@ -19,11 +19,13 @@ def _g(v, fmt="{:.4g}"):
 def cycle_table(run) -> list[list[str]]:
     """Rows of the cycle table (strings; lengths in mm, forces in mN, energies in nJ)."""
     cyc = run["cycles"]
+    motion = cyc.get("motion", [""] * len(cyc["index"]))    # (files before session 18)
     rows = []
     for c in range(len(cyc["index"])):
         Ic, Ids = float(cyc["I_c"][c]), float(cyc["I_d_surface"][c])
         rows.append([str(int(cyc["index"][c])), str(cyc["protocol"][c]), str(cyc["indenter"][c]),
-                     f"{cyc['gamma'][c]:.3f}", f"{cyc['mu'][c]:g}", _mm(Ic),
+                     f"{cyc['gamma'][c]:.3f}", f"{cyc['mu'][c]:g}", str(motion[c]) or "-",
+                     _mm(Ic),
                      _mm(float(cyc["I_d_force"][c])), _mm(Ids),
                      _g(Ids / Ic if Ic > 0 else None, "{:.3f}"),
                      _sig(float(cyc["dissipated_energy"][c]) * 1e9), _mm(float(cyc["D"][c])),
@@ -44,8 +46,9 @@ def _sig(v, n: int = 4) -> str:
     return f"{v:.{max(0, n - 1 - e)}f}"
 
 
-HEADER = ["cycle", "protocol", "indenter", "gamma", "mu", "I_c (mm)", "I_d force (mm)",
-          "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)", "F_max (mN)", "F_min (mN)"]
+HEADER = ["cycle", "protocol", "indenter", "gamma", "mu", "motion", "I_c (mm)",
+          "I_d force (mm)", "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)", "F_max (mN)",
+          "F_min (mN)"]
 
 
 def _overlap_lines(run) -> list[str]:
