@@ -287,6 +287,7 @@ def test_row_skip_changes_no_force():
     assert skipped > 0.3        # (0.48 here; none with the sum of the radii as the bound)
 
 
+@pytest.mark.threads
 @pytest.mark.parametrize("shape", ["round", "flat"])
 def test_chunk_write_ranges_cover_every_write(monkeypatch, shape):
     """Of two work chunks, each zeroes and writes only its range of nodes of its own force

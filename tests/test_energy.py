@@ -61,6 +61,7 @@ def _friction_run(threads):
     return sim
 
 
+@pytest.mark.threads
 def test_determinism():
     import numba
     # on all the threads there are, up to two (NUMBA_NUM_THREADS=1 leaves one)
