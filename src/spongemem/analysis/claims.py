@@ -216,8 +216,8 @@ def _dissipation(r: _Run) -> Claim:
     motion = np.array(r.text("motion"))
     for name, sel, depths in (("P1 loops", fresh, 3), ("P2", plastic & r.protocol("P2"), 2)):
         if sel.any():
-            ref = motion[sel & r.protocol("P1")] if (sel & r.protocol("P1")).any() else motion[sel]
-            sel = sel & (motion == ref[0])
+            p1 = sel & r.protocol("P1")
+            sel = sel & (motion == motion[p1 if p1.any() else sel][0])
         if np.unique(np.round(r.col("I_c")[sel], 9)).size >= depths:
             break
     else:
@@ -403,8 +403,8 @@ def _return_point(r: _Run) -> Claim:
                 f"(worst of {w[2]} cycles); {'stays' if w[1] else 'does not stay'} below it "
                 "before")
     key = "quasistatic" if "quasistatic" in res else None
-    worst, below = (res[key][0], res[key][1]) if key else \
-        (max(w[0] for w in res.values()), all(w[1] for w in res.values()))
+    deciding = [res[key]] if key else list(res.values())
+    worst, below = max(w[0] for w in deciding), all(w[1] for w in deciding)
     order = sorted(res, key=lambda m: m != key)
     return Claim(9, "return-point memory in P2", "; ".join(said(m, res[m]) for m in order),
                  "below the envelope until I_c^(n-1), then joins it within 10 % (quasi-static "

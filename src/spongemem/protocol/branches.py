@@ -32,7 +32,8 @@ import sys
 import threading
 
 from spongemem.protocol import config as C
-from spongemem.protocol.runner import Runner, compression_of, run_writer
+from spongemem.protocol.runner import (Runner, compression_of, make_runner, run_writer,
+                                       solver_attrs)
 from spongemem.protocol.steps import build_network, expand
 from spongemem.results.h5 import read_attrs, read_group
 from spongemem.results.snapshots import SnapshotWriter
@@ -97,9 +98,8 @@ class _Merger:
         self.writer = run_writer(cfg, build_network(cfg), out)
         self.snaps = SnapshotWriter(self.writer.dir / "snapshots") if cfg.output.snapshots \
             else None
-        self.attrs = {k: 0 for k in Runner.COUNTS}
-        self.attrs["worst_residual_over_force_scale"] = 0.0
-        self.curves, self.costs = [], {}
+        self.counts = {k: 0 for k in Runner.COUNTS}
+        self.worst, self.curves, self.costs = 0.0, [], {}
 
     def add(self, d: Path) -> None:
         h5 = d / "results.h5"
@@ -109,20 +109,19 @@ class _Merger:
         ser = read_group(h5, "series")
         if len(ser["time"]):
             w.record_many(ser)
-        for group, shifted in (("cycles", ("first_record", "last_record")),
-                               ("erase", ("record", "since")), ("packing", ())):
+        for group, shifted, write in (("cycles", ("first_record", "last_record"), w.cycle),
+                                      ("erase", ("record", "since"), w.erase),
+                                      ("packing", (), w.packing)):
             rows = read_group(h5, group)
             for i in range(len(next(iter(rows.values())))):
                 row = {k: v[i] for k, v in rows.items()}
                 for k in shifted:
                     row[k] = row[k] + base
-                {"cycles": w.cycle, "erase": w.erase, "packing": w.packing}[group](row)
+                write(row)
         at = read_attrs(h5)
         for k in Runner.COUNTS:
-            self.attrs[k] += int(at.get(k, 0))
-        self.attrs["worst_residual_over_force_scale"] = max(
-            self.attrs["worst_residual_over_force_scale"],
-            float(at.get("worst_residual_over_force_scale", 0.0)))
+            self.counts[k] += int(at.get(k, 0))
+        self.worst = max(self.worst, float(at.get("worst_residual_over_force_scale", 0.0)))
         self.curves += [(g0, a + base, b + base, qs) for g0, a, b, qs in at.get("loading_curves", [])]
         for step, kind, *v in at.get("step_costs", []):
             c = self.costs.setdefault(step, [kind, 0.0, 0, 0, 0])
@@ -134,9 +133,7 @@ class _Merger:
         w = self.writer
         obs, records = compression_of(w.series(), self.curves)
         w.set_compression(obs)
-        w.close({**self.attrs, "compression_records": records,
-                 "loading_curves": [list(c) for c in self.curves],
-                 "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]})
+        w.close(solver_attrs(self.counts, self.worst, records, self.curves, self.costs))
         return w.summary()
 
 
@@ -147,8 +144,6 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
     reduced model run in this process. ``start``: the order in which the branches start
     (default: the config's; the longest first keeps the processes busy to the end); they
     are merged in the config's order whatever it is."""
-    from spongemem.protocol.runner import make_runner
-
     ops = expand(cfg)
     spans = branch_spans(ops)
     if workers <= 1 or len(spans) == 1 or cfg.model is not None:

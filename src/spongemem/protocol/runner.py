@@ -462,16 +462,11 @@ class Runner:
               "capped_near_tolerance", "precon_stalls", "precon_restarts", "fire_given_up")
 
     def solver_attrs(self) -> dict:
-        """The solver statistics, the compression's records, the loading curves (gamma at the
-        start, first and last record, quasi-static) and per config step [step, type, wall
-        time (s), force evaluations, relaxations, capped relaxations]."""
+        """This run's :func:`solver_attrs`."""
         counts = (self.relaxations, self.unconverged, self.extended, self.near_tolerance,
                   self.stalls, self.restarts, self.given_up)
-        return {**dict(zip(self.COUNTS, counts)),
-                "worst_residual_over_force_scale": self.worst_residual,
-                "compression_records": self.compression_records,
-                "loading_curves": [list(c) for c in self.loading_curves],
-                "step_costs": [[k, *v] for k, v in sorted(self.costs.items())]}
+        return solver_attrs(dict(zip(self.COUNTS, counts)), self.worst_residual,
+                            self.compression_records, self.loading_curves, self.costs)
 
     def _evaluations(self):
         return self.sim.force_evaluations if self.sim is not None else 0
@@ -528,6 +523,17 @@ class Runner:
     def _compression(self):
         obs, self.compression_records = compression_of(self.writer.series(), self.loading_curves)
         return obs
+
+
+def solver_attrs(counts: dict, worst: float, records, curves, costs: dict) -> dict:
+    """The attributes of results.h5 that a run adds when it closes: the solver statistics
+    (``counts`` by :attr:`Runner.COUNTS`, the worst residual over the force scale), the
+    compression's first and last record, the loading curves (gamma at the start, first and
+    last record, quasi-static) and per config step [step, type, wall time (s), force
+    evaluations, relaxations, capped relaxations] from ``costs`` {step: [type, ...]}."""
+    return {**counts, "worst_residual_over_force_scale": worst,
+            "compression_records": list(records), "loading_curves": [list(c) for c in curves],
+            "step_costs": [[k, *v] for k, v in sorted(costs.items())]}
 
 
 def compression_of(ser, loading_curves):
