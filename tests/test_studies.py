@@ -15,3 +15,20 @@ def test_the_report_links_every_shipped_study_figure_and_the_demo_copies_it(tmp_
     for name in pngs:
         assert f"](plots/study_{name})" in text
         assert (tmp_path / "plots" / f"study_{name}").read_bytes() == (res / name).read_bytes()
+
+
+def test_the_scale_study_indents_each_depth_once_from_the_pristine_network():
+    from spongemem.protocol import parse_config
+    from spongemem.protocol.branches import branch_spans, expand
+    from spongemem.studies import dissipation_scale as ds
+
+    for _, solver in ds.MOTIONS:
+        cfg = parse_config(ds.config(1, solver))
+        assert (cfg.network.nx, cfg.network.ny) == ds.CELLS
+        ops = expand(cfg)
+        spans = branch_spans(ops)
+        assert len(spans) == len(ds.I_C)
+        depths = [s.I_c for s in cfg.steps if getattr(s, "type", "") == "p1"]
+        assert [d[0] for d in depths] == list(ds.I_C) and all(len(d) == 1 for d in depths)
+        modes = [s.mode for s in cfg.steps if getattr(s, "type", "") == "solver"]
+        assert modes == ([] if solver is None else ["quasistatic"] * len(ds.I_C))

@@ -1,9 +1,9 @@
 """Parameter studies behind the demo report (issue 3): the demo over network seeds and over
 networks, frictional grip, dent localisation, how the bodies move, return-point memory and
-dissipation against depth.
+dissipation against depth, on the demo's sample and on one four times its size.
 
 Each is a script, ``python -m spongemem.studies.NAME`` (seeds, networks, grip, localisation,
-motion, return_point, dissipation), that prints the machine and sizes and writes a Markdown table; the tables shipped in
+motion, return_point, dissipation, dissipation_scale), that prints the machine and sizes and writes a Markdown table; the tables shipped in
 ``results/`` were made by exactly those commands and go into the demo's report.
 """
 from __future__ import annotations
@@ -13,7 +13,8 @@ from importlib import resources
 import numpy as np
 
 
-STUDIES = ("seeds", "networks", "grip", "localisation", "motion", "return_point", "dissipation")
+STUDIES = ("seeds", "networks", "grip", "localisation", "motion", "return_point", "dissipation",
+           "dissipation_scale")
 
 
 def _shipped(name: str):
