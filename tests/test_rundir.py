@@ -33,16 +33,21 @@ I_c = { start = 2.5e-4, stop = 5e-3, step = 2.5e-4 }
 """
 
 
-def test_writer_round_trip(tmp_path):
-    w = RunWriter(tmp_path, {"name": "x"}, ["a"], np.linspace(0, 1e-3, 5))
+def _two_records(path, name, gamma=(0.1, 0.1)):
+    """A run directory of two series records (no cycles) under config name ``name``."""
+    w = RunWriter(path, {"name": name}, ["a"], np.linspace(0, 1e-3, 5))
     row = {"time": 0.0, "gamma": 0.1, "step": 0, "cycle": -1, "phase": 0,
            "plate_force": np.ones((2, 2)), "sigma_plate": 1.0,
            "indenter_position": np.zeros((1, 2)), "depth": np.array([np.nan]),
            "indenter_force": np.zeros((1, 2)), "energy": np.zeros(9), "contacts": np.zeros(3),
            "max_overlap": 0.0, "residual": 0.5, "profile": np.zeros(5)}
-    w.record(row)
-    w.record({**row, "time": 1.0})
+    for t, g in enumerate(gamma):
+        w.record({**row, "time": float(t), "gamma": g})
     w.close()
+
+
+def test_writer_round_trip(tmp_path):
+    _two_records(tmp_path, "x")
     run = load_run(tmp_path)
     assert set(run["summary"]) == {"version", "config", "cycles", "compression"}
     assert run["series"]["time"].tolist() == [0.0, 1.0]
@@ -152,3 +157,19 @@ def test_report_gives_the_largest_overlap_and_where():
     (line,) = _overlap_lines(run)
     assert "20.0 % of r (gamma = 0.60, load)" in line and "2 of 4 records" in line
     assert _overlap_lines({"series": {}, "attrs": {}}) == []
+
+
+@pytest.mark.parametrize("name", ["demo", "tiny"])
+def test_a_redrawn_demo_report_keeps_its_notes_and_study_tables(tmp_path, name):
+    from typer.testing import CliRunner
+
+    from spongemem.cli import app
+
+    _two_records(tmp_path, name, (0.1, 0.2))
+    r = CliRunner().invoke(app, ["plot", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    report = (tmp_path / "report.md").read_text()
+    demo = name == "demo"
+    assert ("### Why this geometry" in report) == demo
+    assert ("(`python -m spongemem.studies.dissipation_scale`)" in report) == demo
+    assert (tmp_path / "plots" / "study_localisation.png").is_file() == demo

@@ -67,7 +67,7 @@ _WORKERS_HELP = ("Processes for the config's branches (the steps from one reset 
                  "an integer >= 1; the run directory is the same as with 1.")
 
 
-def _execute(cfg, out: Path, title: str, appendix: str = "", workers: int = 1, start=None):
+def _execute(cfg, out: Path, title: str, workers: int = 1, start=None):
     """Run a config with a progress bar, then write plots and report and print the cycles."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -98,13 +98,14 @@ def _execute(cfg, out: Path, title: str, appendix: str = "", workers: int = 1, s
         raise typer.Exit(130)
     finally:
         signal.signal(signal.SIGINT, previous)
-    _plot(out, con, appendix=appendix)
+    _plot(out, con)
 
 
-def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
+def _plot(out: Path, con=None, extra: str = ""):
     from rich.console import Console
     from rich.table import Table
 
+    from spongemem.demo import NAMES, report_appendix
     from spongemem.plots.figures import plot_run
     from spongemem.results.report import HEADER, _g, cycle_table, write_report
     from spongemem.results.rundir import load_run
@@ -112,6 +113,14 @@ def _plot(out: Path, con=None, extra: str = "", appendix: str = ""):
     con = con or Console()
     run = load_run(out)
     figs = plot_run(run)
+    appendix = ""
+    if run["attrs"].get("config", {}).get("name") in NAMES:
+        # a demo's report, drawn by `demo` or redrawn by `plot`, keeps its notes and the
+        # studies' tables, and the study figures they link
+        from spongemem.studies import copy_shipped_figures
+
+        appendix = report_appendix()
+        copy_shipped_figures(out)
     rep = write_report(run, figs, extra, appendix)
     # the console gets the columns that decide the paper's claims, narrow enough for 80
     # columns; report.md has them all
@@ -154,17 +163,12 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
     release and re-compression (the erase check), plastic P1, and the plastic P2 again with
     mu = 0, and the plastic P2 quasi-statically (five branches, run in parallel on the cores
     there are)."""
-    from spongemem.demo import BRANCH_START, GEOMETRY_NOTE, MOTION_NOTE, demo_config
-    from spongemem.studies import copy_shipped_figures, shipped_tables
+    from spongemem.demo import BRANCH_START, demo_config
 
     if seed < 0:
         _fail(f"--seed: must be an integer >= 0, got {seed}", 2)
     cfg = demo_config(quick=quick, seed=seed)
-    _execute(cfg, out, "demo",
-             appendix="## The demo's geometry, its motion and the parameter studies\n\n"
-             + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables(),
-             workers=_workers(workers, cfg), start=BRANCH_START)
-    copy_shipped_figures(out)        # the report links them
+    _execute(cfg, out, "demo", workers=_workers(workers, cfg), start=BRANCH_START)
 
 
 @app.command()

@@ -18,6 +18,7 @@ from spongemem.protocol.config import RunConfig, parse_config
 L = 5e-4      # rod length, m
 R = 8e-5      # rod radius, m (r/l = 0.16: struts thick enough to touch once buckled)
 ELASTIC, PLASTIC = 0.1, 0.6
+NAMES = ("demo", "demo-quick")      # the run names of the demo's configs (full, quick)
 
 
 def demo_dict(quick: bool = False, seed: int = 1) -> dict:
@@ -35,7 +36,7 @@ def demo_dict(quick: bool = False, seed: int = 1) -> dict:
     qs = {"type": "solver", "mode": "quasistatic", "depth_increment": L / 16}
     rate = {"type": "solver", "mode": "rate"}
     return {
-        "name": "demo-quick" if quick else "demo",
+        "name": NAMES[1] if quick else NAMES[0],
         "network": {"kind": "honeycomb", "nx": nx, "ny": ny, "l": L, "r": R, "segments": 4,
                     "perturbation": 0.05, "seed": seed},
         "contact": {"mu": 0.5},
@@ -198,6 +199,25 @@ change showed:
   start is not enough (the demo's sample at the rate, seeds 2 and 3: 0.15 and 0.10 at 1 l,
   alpha 2.47 and 2.35). In 2D samples of this size the exponent mostly measures how the
   yield sets in over the first depths, which changes from seed to seed.
+- **On a sample four times the demo's** (dissipation-scale study, table below, session 19:
+  20 x 10 cells, 15 l high, one indentation from the pristine network to each of 1, 2, 3,
+  4.5 and 6 l, so that 6 l is the same 40 % of the height as the demo's 3 l) the exponent
+  at the rate over that factor 6 in depth is 2.24, 2.32 and 2.36 on seeds 1-3: claim 6's
+  range on all three, where the demo's sample gives 2.43, 2.51 and 2.30 over its factor 3
+  (seeds study). It does not settle once the punch is past the onset: from 2 l on it is
+  2.70, 2.49 and 2.48, and the exponents between successive depths scatter from 1.4 to
+  3.5, depth to depth, as single collapses under the punch come and go; a fit over a wider
+  range averages them. The bigger sample also yields later: at the rate seed 1 keeps
+  I_d/I_c <= 0.06 up to 4.5 l and 0.31 at 6 l (seeds 2 and 3 from 3 l); quasi-statically
+  no seed keeps 0.1 I_c before 6 l (0.18-0.19 there), the loops to 1 l are all but closed
+  (4-63 nJ) and the exponent is 3.44, 4.09 and 2.82, rising with depth (2.8 to 4.6 on seed
+  1). Quasi-statically compressed, this honeycomb's top cells stay elastic to a depth of
+  several l, the taller the sample the deeper (the issue's bonded-sphere model kept a cap
+  of intact cells), so the plastic zone under the paper's sponge surface, which dents from
+  the first millimetre, has no counterpart here, and a power law over the first few l
+  measures where that cap gives way. At the rate the cap is thinner and a factor 6 in
+  depth brings the exponent into the paper's range; the demo's sample, which cannot be
+  indented deeper than 3 l, stays at its top.
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
   7, 4 and 10 % quasi-statically, so claim 9 holds on all three (session 14; within 4-10 %
@@ -251,7 +271,8 @@ one):
   the edge (seed 3's rose from 0.47 to 1.00 when the stalled relaxations of its loadings
   began to restart, session 13).
 - **Claim 6**: alpha = 2.43, 2.51, 2.30 on the P1 loops (1-3 l): seeds 1 and 2 lie 0.03-0.11
-  above the paper's 1.6-2.4 (the dissipation study below has four depths per seed).
+  above the paper's 1.6-2.4 (the dissipation study below has four depths per seed; on a
+  sample four times as large, indented to 6 l, 2.24-2.36 at the rate: see above).
 - **Claim 7** fails on all three for want of free surface (1.6-1.9 D beside the punch
   against the 5 D asked for). The plastic D is below the elastic one by more than their
   errors on seed 2 (0.21 +- 0.04 against 0.32 +- 0.03 mm), within them on seed 3; on seed
@@ -439,3 +460,12 @@ study costs about 9 minutes
 (`python -m spongemem.studies.localisation`); the quasi-static repeat about 25 minutes
 (`state(8, gamma, seed, work, mode="quasistatic")` of that module, seeds 1-5).
 """
+
+
+def report_appendix() -> str:
+    """The demo report's closing section (Markdown): why this geometry, how the bodies move
+    and what it changes, the seeds, and the shipped tables of the parameter studies."""
+    from spongemem.studies import shipped_tables
+
+    return ("## The demo's geometry, its motion and the parameter studies\n\n" + GEOMETRY_NOTE
+            + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())
