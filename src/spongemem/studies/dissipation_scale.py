@@ -4,7 +4,8 @@ yield onset?
 
 On the demo's 10 x 5 sample the loops of P1 to 1-3 l give alpha of 2.3-2.5 at the rate and
 1.7-3.9 quasi-statically (``dissipation`` study), and the first depths there are nearly
-elastic (I_d/I_c <= 0.07 up to 1.5 l on seeds 1 and 2): over 1-3 l the exponent measures the
+elastic on some seeds (at the rate I_d/I_c = 0.06-0.07 up to 1.5 l on seed 1;
+quasi-statically <= 0.07 at 1 l on seeds 1 and 2): over 1-3 l the exponent measures the
 onset of yield as much as the plastic loops. The paper's 1-18 mm are 2-36 rod lengths. Here:
 the demo's material, rods and punch (flat, 4 l) on a 20 x 10 honeycomb (twice as wide and as
 tall: 15 l high, so that 6 l is the same 40 % of the height as the demo's 3 l), gamma = 0.6,

@@ -2,8 +2,9 @@
 sponge, and say which geometry the demo uses and why"): which of the paper's claims hold on
 each, with the figures that tell a sponge from a lattice.
 
-The demo's config (elastic and plastic P2, the erase check, plastic P1, the plastic P2 with
-rod-rod mu = 0; l = 0.5 mm, r/l = 0.16, a 4 l flat punch) on 10 x 5 cells of: the demo's
+The demo's config (elastic and plastic P2, the erase check, plastic P1, the plastic P2
+quasi-statically, the plastic P2 with rod-rod mu = 0; its branches in parallel, as the demo;
+l = 0.5 mm, r/l = 0.16, a 4 l flat punch) on 10 x 5 cells of: the demo's
 honeycomb with one rod family vertical ("honeycomb y"), the same honeycomb turned so that a
 rod family lies along the compression axis ("honeycomb x", Gibson-Ashby's X2 loading), a
 Voronoi network of the demo's size (``disorder`` 0.5, radius spread 0.1) and the re-entrant
@@ -30,8 +31,9 @@ import tempfile
 import numpy as np
 
 from spongemem.analysis.claims import evaluate
-from spongemem.demo import ELASTIC, L, PLASTIC, demo_dict
-from spongemem.protocol import parse_config, run_config
+from spongemem.demo import BRANCH_START, ELASTIC, L, PLASTIC, demo_dict
+from spongemem.protocol import parse_config
+from spongemem.protocol.branches import default_workers, run_branches
 from spongemem.protocol.steps import build_network
 from spongemem.results.rundir import load_run
 from spongemem.studies import run_study
@@ -48,7 +50,7 @@ def run_network(overrides: dict, seed: int, work) -> tuple[dict, float]:
     d["network"].update(overrides)
     d["output"]["snapshots"] = False
     cfg = parse_config(d)
-    run_config(cfg, work)
+    run_branches(cfg, work, workers=default_workers(cfg), start=BRANCH_START)
     return load_run(work), build_network(cfg).height
 
 
