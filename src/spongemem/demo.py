@@ -86,23 +86,29 @@ The demo uses a 10 x 5 honeycomb with one rod family vertical (`orientation = "y
 l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. It was first chosen
 (sessions 3-7) from single-seed probes with an earlier rod-rod contact rule, on which only
 this honeycomb with thick struts kept dents of more than 0.1 I_c. The networks study
-(`python -m spongemem.studies.networks`, table below, session 16-17) repeats the choice
-with the current engine: the demo's whole protocol (as it was before session 18 added the
-quasi-static P2 branch: its claim 9 is the rate P2's) on 10 x 5 cells of four networks,
-network seeds 1-3. The demo's honeycomb holds the most claims (14 of 27): it springs back at
-gamma = 0.1 (I_d/I_c <= 0.004) and keeps the largest dents at 0.6 (0.15-0.33 I_c), but it
-grows 18-33 % taller at 0.6 and part of its underside stands 0.4-1.05 mm off the floor.
-Turned by 90 degrees (a rod family along the compression axis, Gibson-Ashby's X2 loading)
-it stays on the floor (gap <= 0.05 mm, 5-7 % taller) but keeps only 0.04-0.17 I_c and its
-frictionless control keeps up to 0.05 I_c (10 of 27). A Voronoi network of the same size
-floats like the honeycomb (20-38 % taller) and keeps 0.02-0.22 I_c with frictionless
-controls up to 0.21 I_c (6 of 27). The re-entrant (auxetic) honeycomb, Poisson's ratio -1 at
-small strain like the paper's sponge, is no better a sponge in 2D (11 of 27): its shear
-modulus is 1/27 of its Young's modulus (Gibson-Ashby, tested), so between rough plates it
-shear-buckles into an arch already at gamma = 0.036-0.055 (gamma_c; the figure shows it at
-0.1), its elastic state keeps or raises dents (I_d/I_c -0.11 to -0.22: claim 1 fails on all
-seeds) and it grows 29-34 % taller at 0.6; its P2 cycles show the paper's return-point
-memory on 2 of 3 seeds (claim 9; honeycomb x on 1, the others on none). At gamma = 0.6 the demo honeycomb's
+(`python -m spongemem.studies.networks`, table below, rerun in session 19) repeats the
+choice with the current engine: the demo's whole protocol (with the quasi-static P2 branch
+since session 19; sessions 16-17 ran it without) on 10 x 5 cells of four networks, network
+seeds 1-3. The demo's honeycomb holds the most claims (17 of 27, as in the seeds study; 14
+of 27 before the quasi-static P2, which added claim 9 on all three seeds): it springs back at
+gamma = 0.1 (I_d/I_c <= 0.004) and keeps the largest dents at 0.6 (at least 0.13-0.15 I_c
+on seeds 1 and 3 over its plastic P2 cycles at the rate and quasi-statically; seed 2's last
+quasi-static cycle ends 0.16 I_c above the reference), but it grows 18-33 % taller at 0.6
+and part of its underside stands 0.4-1.05 mm off the floor. Turned by 90 degrees (a rod
+family along the compression axis, Gibson-Ashby's X2 loading) it stays on the floor (gap
+<= 0.05 mm, 5-7 % taller) but its weakest plastic cycle keeps -0.08 to 0.09 I_c (its
+quasi-static P2 ends 0.08 I_c above the reference on seeds 1 and 2), its frictionless control keeps up to 0.05 I_c, and
+claim 2 fails on every seed (11 of 27; its quasi-static withdrawals grip, -4.0 and
+-4.3 mN on seeds 1 and 2). A Voronoi network of the same size floats like the honeycomb
+(20-38 % taller), keeps -0.04 to 0.22 I_c in its weakest plastic cycle with frictionless controls up to 0.21 I_c and
+shows return-point memory on no seed (6 of 27). The re-entrant (auxetic) honeycomb,
+Poisson's ratio -1 at small strain like the paper's sponge, is no better a sponge in 2D (10
+of 27): its shear modulus is 1/27 of its Young's modulus (Gibson-Ashby, tested), so between
+rough plates it shear-buckles into an arch already at gamma = 0.036-0.055 (gamma_c; the
+figure shows it at 0.1), its elastic state keeps or raises dents (I_d/I_c -0.11 to -0.22:
+claim 1 fails on all seeds) and it grows 29-34 % taller at 0.6; its P2 cycles show the
+paper's return-point memory on 2 of 3 seeds (claim 9; honeycomb x on 2, the demo's
+honeycomb on 3, Voronoi on none). At gamma = 0.6 the demo honeycomb's
 struts are packed (rod area fraction 0.7-0.9 over the height) and buckled; which stable
 configuration a cycle ends in changes with perturbations as small as the recording
 interval, so single runs scatter by about 0.1 I_c: compare states over seeds
