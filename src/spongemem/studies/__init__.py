@@ -60,6 +60,19 @@ def by_motion(rows, motions, value, status_col=4):
     return out
 
 
+def run_parallel(d: dict, work, start=None):
+    """Run the config dict ``d`` into the run directory ``work`` with its branches in
+    parallel (one process per branch, at most the cores, started in ``start``'s order, as
+    the demo); returns (the validated config, the loaded run)."""
+    from spongemem.protocol import parse_config
+    from spongemem.protocol.branches import default_workers, run_branches
+    from spongemem.results.rundir import load_run
+
+    cfg = parse_config(d)
+    run_branches(cfg, work, workers=default_workers(cfg), start=start)
+    return cfg, load_run(work)
+
+
 def run_study(doc: str, name: str, title: str, sizes: str, columns, rows, footer=None):
     """The command line the studies share: ``--out DIR`` (default the shipped ``results/``),
     a header with the machine and ``sizes``, one timed Markdown row per item of ``rows`` (an

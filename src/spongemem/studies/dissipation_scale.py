@@ -31,10 +31,7 @@ import numpy as np
 
 from spongemem.analysis.claims import power_law_exponent
 from spongemem.demo import PLASTIC, demo_dict, L
-from spongemem.protocol import parse_config
-from spongemem.protocol.branches import default_workers, run_branches
-from spongemem.results.rundir import load_run
-from spongemem.studies import by_motion, run_study
+from spongemem.studies import by_motion, run_parallel, run_study
 
 SEEDS = (1, 2, 3)
 CELLS = (20, 10)
@@ -59,10 +56,8 @@ def config(seed: int, solver: dict | None) -> dict:
 
 def measure(seed: int, solver: dict | None, work: Path):
     """(loop areas in J, I_d/I_c) per depth of one run."""
-    cfg = parse_config(config(seed, solver))
     # the deepest first: the processes stay busy to the end
-    run_branches(cfg, work, workers=default_workers(cfg), start=tuple(range(len(I_C)))[::-1])
-    cyc = load_run(work)["cycles"]
+    cyc = run_parallel(config(seed, solver), work, tuple(range(len(I_C)))[::-1])[1]["cycles"]
     return (np.asarray(cyc["dissipated_energy"], float),
             np.asarray(cyc["I_d_surface"], float) / np.asarray(cyc["I_c"], float))
 

@@ -33,10 +33,8 @@ import numpy as np
 from spongemem.analysis.claims import evaluate
 from spongemem.demo import BRANCH_START, ELASTIC, L, PLASTIC, demo_dict
 from spongemem.protocol import parse_config
-from spongemem.protocol.branches import default_workers, run_branches
 from spongemem.protocol.steps import build_network
-from spongemem.results.rundir import load_run
-from spongemem.studies import run_study
+from spongemem.studies import run_parallel, run_study
 
 NETWORKS = (("honeycomb y", {}), ("honeycomb x", {"orientation": "x"}),
             ("Voronoi", {"kind": "voronoi"}), ("re-entrant", {"kind": "reentrant"}))
@@ -49,9 +47,8 @@ def run_network(overrides: dict, seed: int, work) -> tuple[dict, float]:
     d = demo_dict(seed=seed)
     d["network"].update(overrides)
     d["output"]["snapshots"] = False
-    cfg = parse_config(d)
-    run_branches(cfg, work, workers=default_workers(cfg), start=BRANCH_START)
-    return load_run(work), build_network(cfg).height
+    cfg, run = run_parallel(d, work, BRANCH_START)
+    return run, build_network(cfg).height
 
 
 def figures(run, H0: float) -> dict:

@@ -18,10 +18,7 @@ import tempfile
 
 from spongemem.analysis.claims import evaluate
 from spongemem.demo import BRANCH_START, L, demo_dict
-from spongemem.protocol import parse_config
-from spongemem.protocol.branches import default_workers, run_branches
-from spongemem.results.rundir import load_run
-from spongemem.studies import run_study
+from spongemem.studies import run_parallel, run_study
 
 SEEDS = (1, 2, 3)
 
@@ -31,10 +28,7 @@ def _rows():
         d = demo_dict(seed=seed)
         d["output"]["snapshots"] = False
         with tempfile.TemporaryDirectory() as tmp:
-            cfg = parse_config(d)
-            run_branches(cfg, Path(tmp) / "run", workers=default_workers(cfg),
-                         start=BRANCH_START)
-            claims = evaluate(load_run(Path(tmp) / "run"))
+            claims = evaluate(run_parallel(d, Path(tmp) / "run", BRANCH_START)[1])
         for c in claims:
             yield [str(seed), str(c.number), c.title, c.measured, c.status]
 
