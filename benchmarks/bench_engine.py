@@ -127,15 +127,26 @@ def compressed(cells, gamma, threads, cache=True, mu=0.5):
 TILES = 5      # copies of the 10 k packing side by side: a 50 k-node packing at rest
 
 
+def _stacked(a, step, k):
+    """``k`` copies of the array ``a``, the i-th shifted by ``i * step``."""
+    return np.concatenate([a + np.multiply(i, step) for i in range(k)])
+
+
+def _stacked_ptr(p, step, k):
+    """``k`` copies of the CSR pointer ``p`` one after the other (each indexing ``step`` more
+    entries)."""
+    return np.concatenate([p[:1], _stacked(p[1:], step, k)])
+
+
 def _tile(net, k):
     """``k`` copies of ``net`` side by side, not joined (pristine copies L0 apart)."""
     N, R = net.n_nodes, net.n_rods
-    shifted = lambda a, step: np.concatenate([a + i * step for i in range(k)])  # noqa: E731
-    ptr = lambda p, step: np.concatenate([p[:1]] + [p[1:] + i * step for i in range(k)])  # noqa: E731
+    shifted = lambda a, step: _stacked(a, step, k)  # noqa: E731
+    ptr = lambda p, step: _stacked_ptr(p, step, k)  # noqa: E731
     per_rod = {f: np.tile(getattr(net, f), k) for f in ("rod_radius", "rod_E", "rod_nu",
                                                          "rod_rho", "rod_tau")}
     return dataclasses.replace(
-        net, nodes=np.concatenate([net.nodes + [i * net.width, 0.0] for i in range(k)]),
+        net, nodes=_stacked(net.nodes, [net.width, 0.0], k),
         rod_ptr=ptr(net.rod_ptr, len(net.rod_nodes)), rod_nodes=shifted(net.rod_nodes, N),
         junction_ptr=ptr(net.junction_ptr, len(net.junction_rods)),
         junction_rods=shifted(net.junction_rods, R), junction_ends=np.tile(net.junction_ends, k),
@@ -157,13 +168,12 @@ def tiled(cells, copies, gamma, threads, cache=True, mu=0.5):
     N, S = base.model.n_nodes, len(base.model.seg)
     assert np.array_equal(sim.model.seg[S:2 * S], base.model.seg + N)   # copy-major segments
     p0, p1 = base.plates[0].position[0], base.plates[1].position[0]
-    sim.x[:] = np.concatenate([base.x + [i * (p1 - p0), 0.0] for i in range(copies)])
+    sim.x[:] = _stacked(base.x, [p1 - p0, 0.0], copies)
     sim.xp[:] = sim.x
     sim.plates[0].position[:] = base.plates[0].position
     sim.plates[1].position[:] = (p0 + copies * (p1 - p0), base.plates[1].position[1])
     b, nl = base.neighbors, sim.neighbors
-    nl.ptr = np.concatenate([b.ptr[:1]] + [b.ptr[1:] + i * len(b.j) for i in range(copies)])
-    nl.j = np.concatenate([b.j + i * S for i in range(copies)])
+    nl.ptr, nl.j = _stacked_ptr(b.ptr, len(b.j), copies), _stacked(b.j, S, copies)
     nl.xi, nl.st = np.tile(b.xi, copies), np.tile(b.st, copies)
     nl.build(sim.x)
     for q, k in ((0, 0), (1, copies - 1)):      # the outer plates' contacts
