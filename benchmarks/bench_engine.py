@@ -141,16 +141,15 @@ def _stacked_ptr(p, step, k):
 def _tile(net, k):
     """``k`` copies of ``net`` side by side, not joined (pristine copies L0 apart)."""
     N, R = net.n_nodes, net.n_rods
-    shifted = lambda a, step: _stacked(a, step, k)  # noqa: E731
-    ptr = lambda p, step: _stacked_ptr(p, step, k)  # noqa: E731
     per_rod = {f: np.tile(getattr(net, f), k) for f in ("rod_radius", "rod_E", "rod_nu",
                                                          "rod_rho", "rod_tau")}
     return dataclasses.replace(
         net, nodes=_stacked(net.nodes, [net.width, 0.0], k),
-        rod_ptr=ptr(net.rod_ptr, len(net.rod_nodes)), rod_nodes=shifted(net.rod_nodes, N),
-        junction_ptr=ptr(net.junction_ptr, len(net.junction_rods)),
-        junction_rods=shifted(net.junction_rods, R), junction_ends=np.tile(net.junction_ends, k),
-        junction_node=shifted(net.junction_node, N), width=k * net.width, **per_rod)
+        rod_ptr=_stacked_ptr(net.rod_ptr, len(net.rod_nodes), k),
+        rod_nodes=_stacked(net.rod_nodes, N, k),
+        junction_ptr=_stacked_ptr(net.junction_ptr, len(net.junction_rods), k),
+        junction_rods=_stacked(net.junction_rods, R, k), junction_ends=np.tile(net.junction_ends, k),
+        junction_node=_stacked(net.junction_node, N, k), width=k * net.width, **per_rod)
 
 
 def tiled(cells, copies, gamma, threads, cache=True, mu=0.5):
