@@ -23,6 +23,8 @@ CP_KN, CP_KT, CP_ZETA, CP_MUS, CP_MUK, CP_GUARD, CP_REST = range(7)
 CONE_RAMP = 0.25
 
 _ONE = np.uint64(1)
+# reach factor of the indenter's cheap rejection tests (1 + 1e-9: exact, see _indenters)
+_REACH = 1.0 + 1e-9
 
 
 @kernel(inline="always")
@@ -508,11 +510,21 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, 
         bdx, bdy, bvx, bvy = ind[k, 5], ind[k, 6], ind[k, 7], ind[k, 8]
         mus, muk = ind_mu[k, 0], ind_mu[k, 1]
         body = body0 + 2 * k
-        for i in range(slo, shi):
-            a, b = seg[i, 0], seg[i, 1]
+        for i in range(np.uint64(slo), np.uint64(shi)):   # (unsigned: no wraparound tests)
+            a, b = np.uint64(seg[i, 0]), np.uint64(seg[i, 1])
+            ax, ay, bx, by = x[a, 0], x[a, 1], x[b, 0], x[b, 1]
             for slot in range(indenter_slots(ind, k)):
                 px, py, rad = indenter_probe(ind, k, slot, seg_r[i])
-                t, dx, dy = point_seg_offset(px, py, x[a, 0], x[a, 1], x[b, 0], x[b, 1])
+                # a probe beyond reach of the segment's bounding box does not touch it (the
+                # margin is far above the rounding of the exact test below, so that the
+                # forces do not change): no division or root for most segments
+                reach = rad * _REACH
+                if (px < min(ax, bx) - reach or px > max(ax, bx) + reach
+                        or py < min(ay, by) - reach or py > max(ay, by) + reach):
+                    hist[i, k, slot] = 0.0
+                    hst[i, k, slot] = 0
+                    continue
+                t, dx, dy = point_seg_offset(px, py, ax, ay, bx, by)
                 nx, ny = -dx, -dy          # from the probe to the segment
                 qy = py + ny
                 dist = math.sqrt(nx * nx + ny * ny)
@@ -534,9 +546,14 @@ def _indenters(x, xp, v, seg, seg_r, seg_E, seg_m, deg, node_r, node_E, m, ind, 
                               st, seg_r[i], dt)
         if ind[k, 0] != 1.0:
             continue
-        for n in range(nlo, nhi):
+        for n in range(np.uint64(nlo), np.uint64(nhi)):
             nx, ny = punch_offset(x[n, 0], x[n, 1], ind, k)
-            dist = math.sqrt(nx * nx + ny * ny)
+            d2 = nx * nx + ny * ny
+            if d2 > (node_r[n] * _REACH) ** 2:     # beyond reach (no root; see above)
+                histn[n, k] = 0.0
+                hstn[n, k] = 0
+                continue
+            dist = math.sqrt(d2)
             delta = node_r[n] - dist
             if delta <= 0.0 or dist <= 0.0:
                 histn[n, k] = 0.0
