@@ -25,13 +25,13 @@ import dataclasses
 import functools
 import math
 import os
-import platform
 import time
 import zlib
 
 import numba
 import numpy as np
 
+import machine  # (benchmarks/machine.py, beside this script)
 import spongemem as sm
 import spongemem.engine.integrate as ig
 from spongemem.engine import Contact, Floor, Plate, Simulation
@@ -281,8 +281,7 @@ def main():
                     "and its 50 k tiling (no 50 k compression, no relaxations)")
     args = ap.parse_args()
     cache = not args.no_cache
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, numpy {np.__version__}, numba "
+    print(f"machine: {machine.describe()}, numpy {np.__version__}, numba "
           f"{numba.__version__}, load average {os.getloadavg()[0]:.2f} (other processes "
           "share the cores: compare numbers from one run)")
     print(f"parallel reference: a trivial prange loop runs {parallel_reference():.2f}x faster "

@@ -23,6 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import machine  # (benchmarks/machine.py, beside this script)
 from spongemem.protocol.config import parse_config
 from spongemem.protocol.runner import build_network, run_config
 from spongemem.sweep.execute import cores, run_sweep
@@ -43,16 +44,6 @@ def base_config(nx: int, ny: int):
 
 
 GRID = ["mu=0.1,0.3,0.5,0.8", "gamma=0.3,0.5"]
-
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def _warm_worker():
@@ -97,8 +88,7 @@ def main():
     args = ap.parse_args()
     cfg = base_config(args.nx, args.ny)
     net = build_network(cfg)
-    print(f"machine: {platform.node()}, {cpu_name()}, {cores()} cores usable, "
-          f"Python {platform.python_version()}")
+    print(f"machine: {platform.node()}, {machine.describe()}, {cores()} cores usable")
     print(f"points: {' x '.join(GRID)} x {args.seeds} seed(s) = {8 * args.seeds} network points, honeycomb {args.nx} x {args.ny} "
           f"({net.n_nodes} nodes), compress + "
           "P2 to 2 depths, 1 numba thread per task")
