@@ -336,3 +336,30 @@ def test_chunk_write_ranges_cover_every_write(monkeypatch, shape):
     f1 = sims[1].f
     scale = np.abs(f1).max()
     assert np.abs(sims[0].f - f1).max() < 1e-3 * scale
+
+
+@pytest.mark.parametrize("shape, side", [("round", "below"), ("round", "beside"),
+                                         ("flat", "below")])
+def test_indenter_touches_exactly_at_its_reach(shape, side):
+    """The indenter kernel rejects segments whose bounding box is beyond reach before its
+    exact test. An axis-aligned segment makes that box tight: a segment (or, under a flat
+    punch, its end node) 1e-7 of the reach inside it must be pushed, 1e-7 outside it not."""
+    D = 2 * L
+    for s, touching in ((1.0, True), (-1.0, False)):
+        ind = Indenter(2 * L, 3 * L, shape=shape, diameter=D, width=D, mu=MU)
+        gap = (0.5 * D + R if shape == "round" else R) * (1.0 - s * 1e-7)
+        if shape == "flat":             # a vertical segment, its top node under the face
+            pts = [(2.2 * L, 3 * L - gap - L), (2.2 * L, 3 * L - gap)]
+        elif side == "below":           # a horizontal segment under the cylinder
+            pts = [(1.5 * L, 3 * L + 0.5 * D - gap), (2.5 * L, 3 * L + 0.5 * D - gap)]
+        else:                           # a vertical segment beside it, at the centre's height
+            pts = [(2 * L + gap, 3 * L), (2 * L + gap, 3 * L + D)]
+        net = _net(pts, [(0, 1)])
+        sim = Simulation(net, contact=Contact(mu=MU), floor=None, plates=False, gravity=0.0,
+                         indenters=[ind])
+        sim._evaluate(0.0)
+        push = np.hypot(*sim.indenters[0].force)
+        if touching:
+            assert push > 0.0, (shape, side)
+        else:
+            assert push == 0.0, (shape, side, push)
