@@ -309,11 +309,3 @@ def fire_block(nmax, fs, ftol, x, xp, v, f, free, x_build, half_skin, acc,
             return it + 1, code
     fs[0], fs[1], fs[2] = dt, alpha, npos
     return nmax, MAXITER
-
-
-@kernel()
-def kinetic_energy(v, m):
-    e = 0.0
-    for n in range(v.shape[0]):
-        e += 0.5 * m[n] * (v[n, 0] ** 2 + v[n, 1] ** 2)
-    return e

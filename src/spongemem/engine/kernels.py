@@ -255,17 +255,20 @@ def nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta):
 def _node_totals(lo, hi, C, dt, x, v, f, fbuf, frange, m, m_grav, gx, gy, fext, eta, st):
     """Total forces (N) of nodes lo..hi into ``f``, their gravity energy and damping
     dissipation into ``st``. Over unsigned indices: numba tests every access by a signed
-    index it cannot prove non-negative for wraparound (2x slower here)."""
+    index it cannot prove non-negative for wraparound (2x slower here).
+
+    The sums go into ``st`` node by node, not through local accumulators: LLVM vectorised
+    those (a two-lane sum) in the copy of the parallel :func:`_node_pass` loaded from the
+    cache and not in the process that compiled it, so the last bits of the gravity energy
+    and of the damping dissipation depended on which process had compiled the kernels (a
+    run's branches in parallel processes then differed from the sequential run). A store
+    per node, which may alias ``f``, keeps the order."""
     lo, hi = np.uint64(lo), np.uint64(hi)
     add_buffers(lo, hi, C, f, fbuf, frange)
-    eg = 0.0
-    dv = 0.0
     for n in range(lo, hi):
         a, b = nodal_force(n, dt, x, v, f, m, m_grav, gx, gy, fext, eta)
-        eg += a
-        dv += b
-    st[E_GRAV] += eg
-    st[D_VISC] += dv
+        st[E_GRAV] += a
+        st[D_VISC] += b
 
 
 @kernel(parallel=True)

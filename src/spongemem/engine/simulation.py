@@ -446,7 +446,10 @@ class Simulation:
         """Energies of the layer in J: kinetic, stretch, bend, contact (normal, tangential),
         gravity, and the accumulated friction / viscous dissipation and work of the bodies."""
         st = self.stats
-        return {"kinetic": float(ig.kinetic_energy(self.v, self.m)), "stretch": st[E_STRETCH],
+        # summed exactly (math.fsum): a compiled sum's order, and so its last bit, may depend
+        # on whether the process compiled the kernel or loaded it from the cache
+        kinetic = 0.5 * math.fsum(self.m * (self.v[:, 0] ** 2 + self.v[:, 1] ** 2))
+        return {"kinetic": kinetic, "stretch": st[E_STRETCH],
                 "bend": st[E_BEND], "contact_normal": st[E_CN], "contact_tangential": st[E_CT],
                 "gravity": st[E_GRAV], "dissipated_friction": float(self.acc[0]),
                 "dissipated_viscous": float(self.acc[1]), "work_bodies": float(self.acc[2])}
