@@ -11,9 +11,14 @@ it, the process that compiled a kernel computed other last bits than every later
 loaded the same kernel from the cache (a run's first execution differed from its repeats; the
 positions of a 700-node network differed after 6000 steps, and a chaotic packing amplifies
 that). Without it the compiling and the loading processes agree bit for bit (checked with
-every kernel compiled fresh, then loaded); it costs about 10 % of the step time. The results
-are deterministic for a given machine and build; they differ from strict IEEE evaluation by
-rounding only.
+every kernel compiled fresh, then loaded); it costs about 10 % of the step time. One more
+case of the same kind (session 20): with ``reassoc`` LLVM vectorised a plain sum in local
+accumulators inside the parallel node pass as loaded from the cache, not as compiled, and
+the gravity energy differed in the last bit; sums whose order could so change are kept in
+memory order (``kernels._node_totals``) or taken exactly in Python (the kinetic energy), and
+``tests/test_branches.py`` compares a run against its branches run in other processes. The
+results are deterministic for a given machine and build; they differ from strict IEEE
+evaluation by rounding only.
 """
 from __future__ import annotations
 
