@@ -64,3 +64,26 @@ def test_parallel_branches_give_the_sequential_run(tmp_path):
         assert (seq / "snapshots" / name).read_bytes() == (par / "snapshots" / name).read_bytes()
     assert not (par / "branches").exists()
     assert Path(par / "summary.json").read_text() == Path(seq / "summary.json").read_text()
+
+
+def test_a_failing_branch_raises_in_the_parent_and_the_others_are_kept(tmp_path, monkeypatch):
+    """A branch that raises in its worker: the parent raises that exception and keeps the
+    branches before it in the run directory. (The workers import a ``sitecustomize`` that
+    makes every branch after the first fail.)"""
+    import pytest
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "sitecustomize.py").write_text(
+        "from spongemem.protocol import runner\n"
+        "run = runner.Runner.run\n"
+        "def failing(self):\n"
+        "    if self.span[0] > 0:\n"
+        "        raise ValueError('branch failed on purpose')\n"
+        "    return run(self)\n"
+        "runner.Runner.run = failing\n")
+    monkeypatch.setenv("PYTHONPATH", f"{site}:{Path(__file__).parents[1] / 'src'}")
+    cfg = _cfg(CYCLE + [{"type": "reset"}] + CYCLE + [{"type": "reset"}] + CYCLE)
+    with pytest.raises(ValueError, match="on purpose"):
+        run_branches(cfg, tmp_path / "run", workers=2)
+    cyc = read_group(tmp_path / "run" / "results.h5", "cycles")
+    assert list(cyc["index"]) == [0]            # the first branch's cycle, merged

@@ -3,8 +3,11 @@
 A ``reset`` step starts the simulation again from the pristine network, so the operations
 from one reset to the next do not depend on those before it: only the settings of earlier
 ``solver`` and ``friction`` steps carry over (the runner replays them) and the cycle
-numbering goes on. With ``workers > 1`` each branch runs in a process of its own
-(:class:`~spongemem.protocol.runner.Runner` with a ``span``), into a folder under
+numbering goes on. With ``workers > 1`` the branches run in up to ``workers`` worker
+processes, each taking the next branch when it has finished one (so that the imports and
+the kernels' cache loads are paid once per worker: five branches in five processes spent
+about 1.8 s each starting), each branch a
+:class:`~spongemem.protocol.runner.Runner` with a ``span``, into a folder under
 ``RUN/branches/``, and the parent merges the branches into the run directory in order, each
 as soon as it and every branch before it have finished: series, cycles, erase and packing
 rows with their record numbers shifted, snapshots renumbered, solver statistics summed.
@@ -12,7 +15,7 @@ The merged run directory is the sequential one, array for array (tested); only t
 times in ``step_costs`` differ. An interrupted or failed run keeps every branch that
 finished and the finished cycles of the others.
 
-Each branch's process runs on ``solver.threads`` numba threads, by default the cores divided
+Each worker runs on ``solver.threads`` numba threads, by default the cores divided
 by the workers (at least one), so that the processes do not take turns on the cores. A
 network of fewer than 2 x ``Simulation.NODES_PER_CHUNK`` nodes (the demo's 537) runs in one
 chunk, whose numbers do not depend on the thread count; a larger one is the sequential run
@@ -21,6 +24,7 @@ with the same ``solver.threads``.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import os
 from pathlib import Path
 import pickle
@@ -60,15 +64,29 @@ def default_workers(cfg: C.RunConfig) -> int:
     return max(1, min(len(branch_spans(expand(cfg))), os.cpu_count() or 1))
 
 
-def _child(task: str) -> None:
-    """One branch, in a process of its own (``python -c``, so that no caller's script runs
-    again, as under multiprocessing's spawn): reads (config, span) from ``task``, runs into
-    the folder beside it, prints each finished operation and leaves an exception it raised
-    in ``K.error``. Ctrl-C reaches the parent only; the parent stops a branch with SIGTERM,
-    which ends it like a KeyboardInterrupt (its run directory closed, its cycles kept)."""
+END = "\x00end "      # a worker's line after each task: END + exit status (0, 1, 130)
+_WORKER_IDS = itertools.count(1)
+
+
+def _worker() -> None:
+    """Branch worker, a process of its own (``python -c``, so that no caller's script runs
+    again, as under multiprocessing's spawn): reads task files from stdin, one per line, and
+    for each runs the branch (config, span) it holds into the folder beside it, printing each
+    finished operation, then ``END`` and its status: 0 done, 1 failed (the exception in
+    ``K.error``), 130 interrupted (then it exits). One worker runs branch after branch, so
+    the imports and the kernels' cache loads are paid once per worker, not per branch.
+    Ctrl-C reaches the parent only; the parent stops a branch with SIGTERM, which ends it
+    like a KeyboardInterrupt (its run directory closed, its cycles kept)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, _interrupt_once)
-    task = Path(task)
+    for line in sys.stdin:
+        signal.signal(signal.SIGTERM, _interrupt_once)
+        code = _run_task(Path(line.strip()))
+        print(f"{END}{code}", flush=True)
+        if code == 130:
+            sys.exit(130)
+
+
+def _run_task(task: Path) -> int:
     cfg, span = pickle.loads(task.read_bytes())
 
     def progress(frac, text):
@@ -76,14 +94,15 @@ def _child(task: str) -> None:
     try:
         Runner(cfg, task.with_suffix(""), progress, span).run()
     except KeyboardInterrupt:
-        sys.exit(130)
+        return 130
     except BaseException as exc:          # noqa: BLE001 (handed to the parent, which raises it)
         try:
             blob = pickle.dumps(exc)
         except Exception:                 # noqa: BLE001 (an exception that does not pickle)
             blob = pickle.dumps(RuntimeError(f"{type(exc).__name__}: {exc}"))
         task.with_suffix(".error").write_bytes(blob)
-        sys.exit(1)
+        return 1
+    return 0
 
 
 def _interrupt_once(signum, frame):
@@ -158,7 +177,9 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
     waiting = list(start) if start is not None else list(range(len(spans)))
     if sorted(waiting) != list(range(len(spans))):
         raise ValueError(f"start must order the branches 0..{len(spans) - 1}, got {start}")
-    running, ended, merged, done_ops = {}, {}, 0, 0
+    # procs: worker id -> process; running: worker id -> its branch (ids are not reused, so a
+    # late line of a worker that ended cannot be taken for its successor's)
+    procs, running, ended, merged, done_ops = {}, {}, {}, 0, 0
     try:
         # a kill of the parent must stop and merge the branches too
         previous = signal.signal(signal.SIGTERM, _interrupt_once)
@@ -167,17 +188,30 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
     try:
         while merged < len(spans):
             while waiting and len(running) < workers:
-                k = waiting.pop(0)
-                running[k] = _start(cfg, spans[k], tmp / f"{k}.task", threads, k, lines)
+                idle = [w for w in procs if w not in running]
+                w = idle[0] if idle else _spawn(procs, tmp, threads, lines)
+                k = running[w] = waiting.pop(0)
+                task = tmp / f"{k}.task"
+                task.write_bytes(pickle.dumps((cfg, spans[k])))
+                procs[w].stdin.write(f"{task}\n")
+                procs[w].stdin.flush()
             try:
-                k, line = lines.get(timeout=1.0)
+                w, line = lines.get(timeout=1.0)
             except queues.Empty:
                 continue
-            if line is not None:
+            if line is not None and not line.startswith(END):
                 done_ops += 1
                 progress(done_ops / len(ops), line.rstrip("\n"))
                 continue
-            ended[k] = _outcome(running.pop(k), tmp / f"{k}.task", k, spans[k][0])
+            if w not in running:            # a worker without a branch ended
+                continue
+            k = running.pop(w)
+            code = int(line[len(END):]) if line is not None else None
+            if code != 0:                   # a failed or stopped worker is not reused
+                p = procs.pop(w)
+                _close({w: p})
+                code = p.returncode if code is None else code
+            ended[k] = _outcome(code, tmp / f"{k}.task", tmp / f"w{w}.log", k, spans[k][0])
             while merged in ended:
                 if ended[merged] is not None:
                     raise ended[merged]
@@ -186,12 +220,13 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
                     merged += 1
     except BaseException:
         with _signals_held():
-            _stop(running)
+            _stop(procs, running)
             while merged < len(spans):      # what the others finished, in order
                 merger.add(tmp / str(merged))
                 merged += 1
         raise
     finally:
+        _close(procs)
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
         summary = merger.close()
@@ -200,38 +235,39 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
     return summary
 
 
-def _start(cfg, span, task: Path, threads: int, k: int, lines) -> subprocess.Popen:
-    """Start branch ``k``; a thread hands each line it prints (a finished operation) to
-    ``lines`` as (k, line), and (k, None) when it ends. Its numba thread count is ``threads``:
-    more threads than cores make every parallel region wait for a descheduled thread (a test
-    that takes 14 s alone took over 10 minutes beside another two-thread process)."""
-    task.write_bytes(pickle.dumps((cfg, span)))
+def _spawn(procs: dict, tmp: Path, threads: int, lines) -> int:
+    """Start a worker (:func:`_worker`) into ``procs`` under a new id, returned; a thread
+    hands each line it prints to ``lines`` as (id, line), and (id, None) when it ends
+    (stderr goes to ``tmp/w{id}.log``). Its numba thread count is
+    ``threads``: more threads than cores make every parallel region wait for a descheduled
+    thread (a test that takes 14 s alone took over 10 minutes beside another two-thread
+    process)."""
+    w = next(_WORKER_IDS)
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
-    code = f"from spongemem.protocol.branches import _child; _child({str(task)!r})"
-    with open(task.with_suffix(".log"), "w") as err:
-        p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
-                             stderr=err, text=True, env=env)
+    code = "from spongemem.protocol.branches import _worker; _worker()"
+    with open(tmp / f"w{w}.log", "w") as err:
+        p = procs[w] = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE,
+                                        stdout=subprocess.PIPE, stderr=err, text=True, env=env)
 
     def read():
         for line in p.stdout:
-            lines.put((k, line))
-        lines.put((k, None))
+            lines.put((w, line))
+        lines.put((w, None))
     threading.Thread(target=read, daemon=True).start()
-    return p
+    return w
 
 
-def _outcome(p: subprocess.Popen, task: Path, k: int, op: int):
-    """None for a branch that finished, else the exception to raise for it."""
-    rc = p.wait()
-    if rc == 0:
+def _outcome(code: int, task: Path, log: Path, k: int, op: int):
+    """None for a branch that finished (status ``code``), else the exception to raise."""
+    if code == 0:
         return None
-    if rc == 130:
+    if code == 130:
         return KeyboardInterrupt()
     if task.with_suffix(".error").is_file():
         return pickle.loads(task.with_suffix(".error").read_bytes())
-    log = task.with_suffix(".log").read_text().strip().splitlines()
-    return RuntimeError(f"branch {k} (from operation {op}) ended with exit code {rc}"
-                        + (f": {log[-1]}" if log else ""))
+    lines = log.read_text().strip().splitlines() if log.is_file() else []
+    return RuntimeError(f"branch {k} (from operation {op}) ended with exit code {code}"
+                        + (f": {lines[-1]}" if lines else ""))
 
 
 @contextlib.contextmanager
@@ -250,12 +286,26 @@ def _signals_held():
         signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
 
 
-def _stop(running: dict) -> None:
-    """Stop the running branches (they close their files) and wait for them."""
-    for p in running.values():
+def _stop(procs: dict, running: dict) -> None:
+    """Stop the workers running a branch (they close its files) and wait for them."""
+    busy = [procs[w] for w in running if w in procs]
+    for p in busy:
         if p.poll() is None:
             p.terminate()
-    for p in running.values():
+    for p in busy:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def _close(procs: dict) -> None:
+    """End the workers: no more tasks (an idle one exits when its stdin closes)."""
+    for p in procs.values():
+        with contextlib.suppress(OSError, ValueError):
+            p.stdin.close()
+    for p in procs.values():
         try:
             p.wait(timeout=30)
         except subprocess.TimeoutExpired:
