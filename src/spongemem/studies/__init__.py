@@ -62,8 +62,8 @@ def by_motion(rows, motions, value, status_col=4):
 
 def run_parallel(d: dict, work, start=None):
     """Run the config dict ``d`` into the run directory ``work`` with its branches in
-    parallel (one process per branch, at most the cores, started in ``start``'s order, as
-    the demo); returns (the validated config, the loaded run)."""
+    parallel (one worker process per branch, at most the cores, started in ``start``'s
+    order, as the demo); returns (the validated config, the loaded run)."""
     from spongemem.protocol import parse_config
     from spongemem.protocol.branches import default_workers, run_branches
     from spongemem.results.rundir import load_run
