@@ -3,6 +3,7 @@ sequential run directory, array for array."""
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from spongemem.demo import BRANCH_START, demo_config
 from spongemem.protocol import Runner, parse_config
@@ -70,7 +71,6 @@ def test_a_failing_branch_raises_in_the_parent_and_the_others_are_kept(tmp_path,
     """A branch that raises in its worker: the parent raises that exception and keeps the
     branches before it in the run directory. (The workers import a ``sitecustomize`` that
     makes every branch after the first fail.)"""
-    import pytest
     site = tmp_path / "site"
     site.mkdir()
     (site / "sitecustomize.py").write_text(

@@ -292,12 +292,7 @@ def _stop(procs: dict, running: dict) -> None:
     for p in busy:
         if p.poll() is None:
             p.terminate()
-    for p in busy:
-        try:
-            p.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
+    _reap(busy)
 
 
 def _close(procs: dict) -> None:
@@ -305,7 +300,12 @@ def _close(procs: dict) -> None:
     for p in procs.values():
         with contextlib.suppress(OSError, ValueError):
             p.stdin.close()
-    for p in procs.values():
+    _reap(procs.values())
+
+
+def _reap(ps) -> None:
+    """Wait for the processes ``ps`` to end, killing any that take over 30 s."""
+    for p in ps:
         try:
             p.wait(timeout=30)
         except subprocess.TimeoutExpired:
