@@ -150,9 +150,11 @@ def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, frange, stats, free, vpres, m, m_
     if C == 1:      # (a parallel region of one chunk: 70-90 us more per 16 k node step)
         return _vchunk(0, N, mode, 1, dt, x, xp, v, f, fbuf, frange, free, vpres, m, m_grav, gx,
                        gy, fext, eta, nb_row, stats[0])
+    # equal shares of the nodes (the element pass's ranges balance its contacts: on the 10 k
+    # benchmark packing 5777 and 4098 nodes, and this pass gained 1.6x instead of 1.85x)
     for c in prange(C):
-        d2c[c] = _vchunk(frange[c, 2], frange[c, 3], mode, C, dt, x, xp, v, f, fbuf, frange,
-                         free, vpres, m, m_grav, gx, gy, fext, eta, nb_row, stats[c])
+        d2c[c] = _vchunk((N * c) // C, (N * (c + 1)) // C, mode, C, dt, x, xp, v, f, fbuf,
+                         frange, free, vpres, m, m_grav, gx, gy, fext, eta, nb_row, stats[c])
     return d2c.max()
 
 

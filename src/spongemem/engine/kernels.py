@@ -274,8 +274,9 @@ def _node_totals(lo, hi, C, dt, x, v, f, fbuf, frange, m, m_grav, gx, gy, fext, 
 @kernel(parallel=True)
 def _node_pass(x, v, dt, f, fbuf, frange, stats, m, m_grav, gvec, fext, eta):
     C = stats.shape[0]
-    for c in prange(C):
-        _node_totals(frange[c, 2], frange[c, 3], C, dt, x, v, f, fbuf, frange, m, m_grav,
+    N = x.shape[0]
+    for c in prange(C):     # a node's cost here is the same for all: equal shares
+        _node_totals((N * c) // C, (N * (c + 1)) // C, C, dt, x, v, f, fbuf, frange, m, m_grav,
                      gvec[0], gvec[1], fext, eta, stats[c])
 
 
