@@ -15,7 +15,10 @@ The 50 k packing compressed in one piece is not at rest; for the cost per step a
 the same contact density, the benchmark also times 5 copies of the settled 10 k packing side
 by side (``tiled``: each copy's contact history carried over, the copies pressing on each
 other at the seams, relaxed again; 49 k nodes).
-Timings are the best of three repeats.
+Timings of the explicit steps are the best of REPEATS runs of about 0.5 s each, every one from
+the cached state (on this shared VM a two-thread run can lose part of a core to other work;
+the best is the machine's speed); the reference loop's the best of three, each relaxation's
+one run.
 Run: ``python benchmarks/bench_engine.py [--quick | --tiled] [--no-cache]``.
 """
 from __future__ import annotations
@@ -38,6 +41,7 @@ from spongemem.engine import Contact, Floor, Plate, Simulation
 from spongemem.engine.model import stable_dt
 
 SIZES = {1_000: (10, 9), 10_000: (32, 28), 50_000: (72, 63)}
+REPEATS = 7
 
 
 def _sim(cells, threads, mu=0.5, net=None):
@@ -190,19 +194,25 @@ def tiled(cells, copies, gamma, threads, cache=True, mu=0.5):
 
 
 def node_steps(cells, threads, gamma, steps, cache=True, copies=1):
-    sim = compressed(cells, gamma, threads, cache) if copies == 1 else \
-        tiled(cells, copies, gamma, threads, cache)
-    sim.run(20)
-    best = 0.0
-    b0 = sim.neighbors.builds
-    for _ in range(3):
+    """Best node-steps/s over REPEATS runs of ``steps`` explicit steps, each from the cached
+    state (so that a packing that is not at rest times the same steps every time), with the
+    contacts, the rebuilds per run, the chunks and the largest node speed after a run."""
+    def state(cache):
+        return compressed(cells, gamma, threads, cache) if copies == 1 else \
+            tiled(cells, copies, gamma, threads, cache)
+
+    best, builds = 0.0, 0
+    for k in range(REPEATS):
+        sim = state(cache or k > 0)     # built at most once
+        sim.run(20)
+        b0 = sim.neighbors.builds
         t = time.perf_counter()
         sim.run(steps)
         best = max(best, sim.model.n_nodes * steps / (time.perf_counter() - t))
+        builds = max(builds, sim.neighbors.builds - b0)
     # a packing that is not at rest moves through the skin and rebuilds: its speed says so
     vmax = float(np.sqrt(np.max(np.sum(sim.v ** 2, axis=1))))
-    return (sim.model.n_nodes, best, sim.contact_summary()["contacts"], sim.neighbors.builds - b0,
-            sim.chunks, vmax)
+    return sim.model.n_nodes, best, sim.contact_summary()["contacts"], builds, sim.chunks, vmax
 
 
 def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
