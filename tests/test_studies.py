@@ -32,3 +32,16 @@ def test_the_scale_study_indents_each_depth_once_from_the_pristine_network():
         assert [d[0] for d in depths] == list(ds.I_C) and all(len(d) == 1 for d in depths)
         modes = [s.mode for s in cfg.steps if getattr(s, "type", "") == "solver"]
         assert modes == ([] if solver is None else ["quasistatic"] * len(ds.I_C))
+
+
+def test_the_strain_study_runs_the_demo_p1_from_the_pristine_network_at_each_strain():
+    from spongemem.protocol import parse_config
+    from spongemem.protocol.branches import branch_spans, expand
+    from spongemem.studies import dissipation_strain as dst
+
+    cfg = parse_config(dst.config(1))
+    assert len(branch_spans(expand(cfg))) == len(dst.GAMMAS)
+    p1 = [s for s in cfg.steps if getattr(s, "type", "") == "p1"]
+    assert [s.gamma for s in p1] == list(dst.GAMMAS)
+    assert all(list(s.I_c) == list(dst.I_C) for s in p1)
+    assert not any(getattr(s, "type", "") == "solver" for s in cfg.steps)   # the demo's rate

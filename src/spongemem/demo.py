@@ -224,6 +224,21 @@ change showed:
   measures where that cap gives way. At the rate the cap is thinner and a factor 6 in
   depth brings the exponent into the paper's range; the demo's sample, which cannot be
   indented deeper than 3 l, stays at its top.
+- **The exponent follows the compaction, not the plastic state** (dissipation-strain study,
+  table below, session 21: the demo's P1 to 1, 2 and 3 l at gamma = 0.5, 0.55, 0.6 and
+  0.65, seeds 1-3, at the rate). Over seeds alpha is 1.93 +- 0.25, 2.16 +- 0.64, 2.41 +-
+  0.11 and 3.19 +- 0.47 (mean +- sd): claim 6's range on 3, 2, 1 and 0 of 3 seeds. The
+  demo's compression curve densifies from gamma = 0.51; the further past it, the stiffer
+  the packing under the punch (at 3 l 3.1-8.3 mN at 0.5, 33-66 mN at 0.65) and the faster
+  its force and loop area grow with depth. Where alpha is near the paper's 2 (0.5) the dents are weak or come
+  out above the reference (I_d/I_c from -0.54 to 0.18); where every cycle keeps a dent on
+  every seed (0.6: 0.06-0.39) alpha is at the top of the range or above it: in this
+  packing the paper's two observations meet only at the edge of claim 6 (its struts fill
+  0.37 of the pristine sample, far more than a sponge's, and it densifies early).
+  Thinner struts densify a little later but lose other claims (throwaway demo runs with
+  only r changed, session 21: r/l = 0.12 densifies from 0.545 and gives alpha = 1.79, r/l
+  = 0.14 gives 1.55, but neither grips, and neither springs back without rod-rod
+  friction: I_d/I_c up to 0.18 and 0.37 at mu = 0, the buckled rods locked by geometry).
 - **Return-point memory (claim 9) is quasi-static.** Over network seeds 1-3 (return-point
   study table) the reload of P2 cycle n meets the pristine envelope at I_c^(n-1) within
   7, 4 and 10 % quasi-statically, so claim 9 holds on all three (session 14; within 4-10 %

@@ -3,7 +3,8 @@ networks, frictional grip, dent localisation, how the bodies move, return-point 
 dissipation against depth, on the demo's sample and on one four times its size.
 
 Each is a script, ``python -m spongemem.studies.NAME`` (seeds, networks, grip, localisation,
-motion, return_point, dissipation, dissipation_scale), that prints the machine and sizes and writes a Markdown table; the tables shipped in
+motion, return_point, dissipation, dissipation_scale, dissipation_strain), that prints the
+machine and sizes and writes a Markdown table; the tables shipped in
 ``results/`` were made by exactly those commands and go into the demo's report.
 """
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 
 
 STUDIES = ("seeds", "networks", "grip", "localisation", "motion", "return_point", "dissipation",
-           "dissipation_scale")
+           "dissipation_scale", "dissipation_strain")
 
 
 def _shipped(name: str):
