@@ -139,3 +139,26 @@ def floor_gap(x: np.ndarray, node_r: np.ndarray, band: float) -> float:
     under = np.full(k.max() + 1, np.inf)
     np.minimum.at(under, k, lo)
     return float(max(np.max(under[np.isfinite(under)]), 0.0))
+
+
+def surface_sag(x: np.ndarray, h: np.ndarray) -> float:
+    """How the top surface h(x) (m) bows between the plates: the mean height (m) of the
+    outer thirds of its span (where h is finite) minus that of the middle third; > 0 for a
+    depression in the middle (the paper's slight U, SI fig. 3a), < 0 for a dome. NaN with
+    fewer than six points.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 3e-3, 31)                      # m
+    >>> round(surface_sag(x, 5e-3 + 100.0 * (x - 1.5e-3) ** 2) * 1e3, 2)   # a U: mm
+    0.11
+    >>> surface_sag(x, 5e-3 - 100.0 * (x - 1.5e-3) ** 2) < 0                # a dome
+    True
+    """
+    ok = np.isfinite(h)
+    if ok.sum() < 6:
+        return math.nan
+    xs, hs = np.asarray(x, float)[ok], np.asarray(h, float)[ok]
+    third = (xs.max() - xs.min()) / 3.0
+    mid = (xs >= xs.min() + third) & (xs <= xs.max() - third)
+    return float(np.mean(hs[~mid]) - np.mean(hs[mid]))

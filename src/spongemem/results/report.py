@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from spongemem.analysis.surface import surface_sag
+
 
 def _mm(v):
     return "-" if v is None or not np.isfinite(v) else f"{v * 1e3:.3f}"
@@ -94,6 +96,11 @@ def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
                   + (f", the underside at most {_mm(float(pk['floor_gap'][k]))} mm above it over "
                      "bands of 2 l" if "floor_gap" in pk else "") + "):", "",
                   " | ".join(f"{v:.2f}" for v in phi[:top + 1]), ""]
+        sags = [surface_sag(run["x"], pk["surface"][q]) for q in range(len(pk["gamma"]))]
+        lines += ["Top surface after each compression, in the run's order: outer thirds minus "
+                  "middle third of its span (> 0: the paper's slight U-shaped depression, SI "
+                  "fig. 3a; < 0: a dome): " + ", ".join(f"gamma = {g:.2f}: {_mm(v)} mm"
+                                        for g, v in zip(pk["gamma"], sags)), ""]
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
