@@ -94,7 +94,10 @@ of 27 before the quasi-static P2, which added claim 9 on all three seeds): it sp
 gamma = 0.1 (I_d/I_c <= 0.004) and keeps the largest dents at 0.6 (at least 0.13-0.15 I_c
 on seeds 1 and 3 over its plastic P2 cycles at the rate and quasi-statically; seed 2's last
 quasi-static cycle ends 0.16 I_c above the reference), but it grows 18-33 % taller at 0.6
-and part of its underside stands 0.4-1.05 mm off the floor. Turned by 90 degrees (a rod
+and part of its underside stands 0.4-1.05 mm off the floor; its top surface there (the bow
+under Compression above, seed 1) is flat after a compression at the rate (-0.008 mm) and a
+0.75 mm dome after a quasi-static one, where the paper's sponge sags slightly in a U (SI
+fig. 3a): the plates' friction holds the ends of a sample that grows upward. Turned by 90 degrees (a rod
 family along the compression axis, Gibson-Ashby's X2 loading) it stays on the floor (gap
 <= 0.05 mm, 5-7 % taller) but its weakest plastic cycle keeps -0.08 to 0.09 I_c (its
 quasi-static P2 ends 0.08 I_c above the reference on seeds 1 and 2), its frictionless control keeps up to 0.05 I_c, and
