@@ -39,6 +39,7 @@ import spongemem as sm
 import spongemem.engine.integrate as ig
 from spongemem.engine import Contact, Floor, Plate, Simulation
 from spongemem.engine.model import stable_dt
+from spongemem.engine.neighbors import NB_D2, NB_GAP
 
 SIZES = {1_000: (10, 9), 10_000: (32, 28), 50_000: (72, 63)}
 REPEATS = 7
@@ -212,7 +213,21 @@ def node_steps(cells, threads, gamma, steps, cache=True, copies=1):
         builds = max(builds, sim.neighbors.builds - b0)
     # a packing that is not at rest moves through the skin and rebuilds: its speed says so
     vmax = float(np.sqrt(np.max(np.sum(sim.v ** 2, axis=1))))
-    return sim.model.n_nodes, best, sim.contact_summary()["contacts"], builds, sim.chunks, vmax
+    return (sim.model.n_nodes, best, sim.contact_summary()["contacts"], builds, sim.chunks, vmax,
+            rows_evaluated(sim))
+
+
+def rows_evaluated(sim) -> float:
+    """Verlet rows per node that the contact kernel no longer skips at the end of a run: the
+    rows whose clearance at the list build is not above the displacements since
+    (:func:`spongemem.engine.contact.node_rod_contacts`); the work of a state, whatever the
+    machine."""
+    nl = sim.neighbors
+    row = nl.row
+    dmax = math.sqrt(float(row[:, NB_D2].max()))
+    gm = row[:, NB_GAP] - dmax
+    skip = (gm > 0.0) & (gm * gm > row[:, NB_D2])
+    return float(np.count_nonzero((np.diff(nl.ptr) > 0) & ~skip)) / sim.model.n_nodes
 
 
 def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
@@ -312,8 +327,8 @@ def main():
                 if threads > numba.config.NUMBA_NUM_THREADS:
                     continue
                 steps = max(200, int(1e7 / (n * copies)))
-                N, rate, cont, builds, chunks, vmax = node_steps(SIZES[n], threads, gamma, steps,
-                                                                 cache, copies)
+                N, rate, cont, builds, chunks, vmax, rows = node_steps(SIZES[n], threads, gamma,
+                                                                       steps, cache, copies)
                 # the VM's second core is not always there: the reference loop, timed right
                 # after, says how much two threads could gain at that moment
                 extra = "" if threads == 1 else (f"  {rate / one:.2f}x one thread (reference "
@@ -321,7 +336,8 @@ def main():
                 one = rate
                 print(f"N = {N:6d} nodes  gamma = {gamma:.1f}  threads = {threads} ({chunks} chunk"
                       f"{'s' if chunks > 1 else ''})  "
-                      f"contacts = {cont:6d} ({cont / N:.3f}/node)  {steps} steps  "
+                      f"contacts = {cont:6d} ({cont / N:.3f}/node)  rows evaluated "
+                      f"{rows:.3f}/node  {steps} steps  "
                       f"rebuilds = {builds}  v_max {vmax:.1e} m/s  {rate / 1e6:7.2f} M "
                       f"node-steps/s{extra}")
     if args.tiled:
