@@ -15,10 +15,13 @@ The 50 k packing compressed in one piece is not at rest; for the cost per step a
 the same contact density, the benchmark also times 5 copies of the settled 10 k packing side
 by side (``tiled``: each copy's contact history carried over, the copies pressing on each
 other at the seams, relaxed again; 49 k nodes).
-Timings of the explicit steps are the best of REPEATS runs of about 0.5 s each, every one from
-the cached state (on this shared VM a two-thread run can lose part of a core to other work;
-the best is the machine's speed); the reference loop's the best of three, each relaxation's
-one run.
+Then (not with ``--quick``) the 10 k packing and its tiling timed in turn on one thread, five
+rounds, for their cost per node-step measured seconds apart. Each line prints the Verlet rows
+per node that the contact kernel still evaluates at the end of its run (the state's contact
+work). Timings of the explicit steps are the best of REPEATS runs of about 0.5 s each, every
+one from the cached state (on this shared VM a two-thread run can lose part of a core to
+other work; the best is the machine's speed); the reference loop's the best of three, each
+relaxation's one run.
 Run: ``python benchmarks/bench_engine.py [--quick | --tiled] [--no-cache]``.
 """
 from __future__ import annotations
@@ -230,6 +233,33 @@ def rows_evaluated(sim) -> float:
     return float(np.count_nonzero((np.diff(nl.ptr) > 0) & ~skip)) / sim.model.n_nodes
 
 
+def interleaved(rounds=5):
+    """One thread: the contact-dense 10 k packing and its tiling timed in turn, ``rounds``
+    times, each run from the cached state, and the cost per node-step of the tiling against
+    the 10 k packing's per round: runs seconds apart (this VM's speed drifts by more than
+    their difference over the minutes between the benchmark's lines)."""
+    cases = (("10 k", lambda: compressed(SIZES[10_000], 0.6, 1), 1000),
+             (f"tiled x{TILES}", lambda: tiled(SIZES[10_000], TILES, 0.6, 1), 200))
+    rates = {name: [] for name, _, _ in cases}
+    rows = {}
+    for _ in range(rounds):
+        for name, make, steps in cases:
+            sim = make()
+            sim.run(20)
+            t = time.perf_counter()
+            sim.run(steps)
+            rates[name].append(sim.model.n_nodes * steps / (time.perf_counter() - t))
+            rows[name] = (sim.model.n_nodes, rows_evaluated(sim))
+    base = np.array(rates["10 k"])
+    print(f"one thread, interleaved ({rounds} rounds, each run from the cached state):")
+    for name, r in rates.items():
+        ratio = base / np.array(r)
+        print(f"  {name:9s} N = {rows[name][0]:6d}  rows evaluated {rows[name][1]:.3f}/node  "
+              f"{', '.join(f'{v / 1e6:.2f}' for v in r)} M node-steps/s  cost per node-step "
+              f"{np.median(ratio):.3f}x the 10 k packing's (median; rounds {ratio.min():.3f}-"
+              f"{ratio.max():.3f})")
+
+
 def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
                methods=("precon", "dr", "fire")):
     """Force evaluations and seconds to relax one plate increment ``dgamma`` from the settled
@@ -340,6 +370,8 @@ def main():
                       f"{rows:.3f}/node  {steps} steps  "
                       f"rebuilds = {builds}  v_max {vmax:.1e} m/s  {rate / 1e6:7.2f} M "
                       f"node-steps/s{extra}")
+    if not args.quick:
+        interleaved()
     if args.tiled:
         return
     print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
