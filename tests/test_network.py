@@ -132,3 +132,19 @@ def test_cli_version_and_bad_input():
         lines = [ln for ln in res.output.splitlines() if ln.strip()]
         assert len(lines) == 1 and lines[0].startswith(f"error: {field}:"), res.output
         assert "Traceback" not in res.output
+
+
+def test_cli_geometry_error_found_when_the_run_builds_its_network(tmp_path):
+    """A config that parses but whose network cannot be built (r >= l/2): the one-line error,
+    exit code 2, no progress bar left above it and no run directory."""
+    import re
+
+    from spongemem.protocol.config import example_config
+    text = re.sub(r"(?m)^r = .*$", "r = 0.0003", example_config(), count=1)
+    (tmp_path / "bad.toml").write_text(text)
+    res = CliRunner().invoke(app, ["run", str(tmp_path / "bad.toml"), "--out",
+                                   str(tmp_path / "out")])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: network.r:"), res.output
+    assert not (tmp_path / "out").exists()

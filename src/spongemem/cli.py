@@ -87,7 +87,11 @@ def _execute(cfg, out: Path, title: str, workers: int = 1, start=None):
                       TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(),
                       console=con, transient=False) as prog:
             task = prog.add_task(title, total=1.0)
-            run_branches(cfg, out, progress=progress, workers=workers, start=start)
+            try:
+                run_branches(cfg, out, progress=progress, workers=workers, start=start)
+            except InputError:
+                prog.live.transient = True      # the error's one line, without a bar above
+                raise
             latch.check()
     except InputError as exc:
         _fail(str(exc), 2)
