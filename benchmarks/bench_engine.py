@@ -281,6 +281,9 @@ def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
         out[method] = (res.force_evaluations, time.perf_counter() - t, res.converged)
     tol = res.tolerance
     if damped_scan:
+        # plain damped stepping, given up after 50x the preconditioned relaxation's
+        # evaluations (then the ratio printed is a lower bound)
+        cap = max(20_000, 50 * out[methods[0]][0])
         for safety in (0.5, 1.0):
             for eta_dt in (0.02, 0.05, 0.1, 0.2):
                 s = fresh()
@@ -289,11 +292,11 @@ def relax_cost(cells, gamma, mu, dgamma, cache=True, damped_scan=False,
                 s._evaluate(0.0)
                 ev = 1
                 t = time.perf_counter()
-                while ig.residual(s.f, s.free) > tol and ev < 2_000_000:
+                while ig.residual(s.f, s.free) > tol and ev < cap:
                     s.run(20)
                     ev += 20
                 out[f"damped Verlet dt = {safety} x stable, eta dt = {eta_dt}"] = (
-                    ev, time.perf_counter() - t, ev < 2_000_000)
+                    ev, time.perf_counter() - t, ev < cap)
     return out
 
 
@@ -376,9 +379,11 @@ def main():
         return
     print("quasi-static relaxation of one plate increment (force evaluations, seconds, "
           "converged to rtol = 1e-4):")
-    problems = [(1_000, 0.3, 0.0, 0.002, True), (1_000, 0.3, 0.0, 0.01, False),
-                (1_000, 0.6, 0.5, 0.002, False), (1_000, 0.6, 0.5, -0.005, False),
-                (10_000, 0.6, 0.5, 0.002, False)]
+    # each against damped Verlet stepping tuned over its time step and damping (the issue's
+    # plain damped stepping) as well as against dynamic relaxation and FIRE
+    problems = [(1_000, 0.3, 0.0, 0.002, True), (1_000, 0.3, 0.0, 0.01, True),
+                (1_000, 0.6, 0.5, 0.002, True), (1_000, 0.6, 0.5, -0.005, True),
+                (10_000, 0.6, 0.5, 0.002, True)]
     for n, gamma, mu, dg, scan in problems:
         # FIRE on the physical masses needs tens of thousands of evaluations at 16 k nodes
         out = relax_cost(SIZES[n], gamma, mu, dg, cache, damped_scan=scan,
@@ -390,6 +395,12 @@ def main():
         print(f"    precon needs {base / out['precon'][0]:.1f}x fewer evaluations than the best "
               f"other method, in {out['precon'][1]:.2f} s against "
               f"{min(v[1] for k, v in out.items() if k != 'precon'):.2f} s")
+        damped = {k: v for k, v in out.items() if k.startswith("damped")}
+        if damped:
+            best = min(v[0] for v in damped.values())
+            bound = "" if any(v[2] for v in damped.values()) else ">= "
+            print(f"    precon needs {bound}{best / out['precon'][0]:.1f}x fewer evaluations "
+                  "than the best damped Verlet stepping")
 
 
 if __name__ == "__main__":
