@@ -97,8 +97,8 @@ quasi-static cycle ends 0.16 I_c above the reference), but it grows 18-33 % tall
 and part of its underside stands 0.4-1.05 mm off the floor; its top surface there (the bow
 under Compression above, seed 1) is flat after a compression at the rate (-0.008 mm) and a
 0.75 mm dome after a quasi-static one, where the paper's sponge sags slightly in a U (SI
-fig. 3a): the plates' friction holds the ends of a sample that grows upward. Turned by 90 degrees (a rod
-family along the compression axis, Gibson-Ashby's X2 loading) it stays on the floor (gap
+fig. 3a): the plates' friction holds the ends of a sample that grows upward. Turned by 90
+degrees (a rod family along the compression axis, Gibson-Ashby's X2 loading) it stays on the floor (gap
 <= 0.05 mm, 5-7 % taller) but its weakest plastic cycle keeps -0.08 to 0.09 I_c (its
 quasi-static P2 ends 0.08 I_c above the reference on seeds 1 and 2), its frictionless control keeps up to 0.05 I_c, and
 claim 2 fails on every seed (11 of 27; its quasi-static withdrawals grip, -4.0 and
@@ -233,8 +233,8 @@ change showed:
   0.11 and 3.19 +- 0.47 (mean +- sd): claim 6's range on 3, 2, 1 and 0 of 3 seeds. The
   demo's compression curve densifies from gamma = 0.51; the further past it, the stiffer
   the packing under the punch (at 3 l 3.1-8.3 mN at 0.5, 33-66 mN at 0.65) and the faster
-  its force and loop area grow with depth. Where alpha is near the paper's 2 (0.5) the dents are weak or come
-  out above the reference (I_d/I_c from -0.54 to 0.18); where every cycle keeps a dent on
+  its force and loop area grow with depth. Where alpha is near the paper's 2 (0.5) the
+  dents are weak or come out above the reference (I_d/I_c from -0.54 to 0.18); where every cycle keeps a dent on
   every seed (0.6: 0.06-0.39) alpha is at the top of the range or above it: in this
   packing the paper's two observations meet only at the edge of claim 6 (its struts fill
   0.37 of the pristine sample, far more than a sponge's, and it densifies early).

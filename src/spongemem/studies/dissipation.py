@@ -59,10 +59,17 @@ def _rows():
                    ", ".join(f"{v:.3f}" for v in ratio)]
 
 
-def _footer(rows):
-    return "; ".join(f"{name}: alpha {m:.2f} +- {sd:.2f} (mean +- sd over seeds), "
+def alpha_summary(rows, groups, label: str = "") -> str:
+    """Per group of ``groups`` ((name, _) pairs, named by the rows' first cell): the mean and
+    sd over its seeds of alpha (the rows' fourth cell, "alpha +- err") and on how many rows
+    claim 6 holds (fifth cell); each name after ``label``."""
+    return "; ".join(f"{label}{name}: alpha {m:.2f} +- {sd:.2f} (mean +- sd over seeds), "
                      f"1.6 <= alpha <= 2.4 on {ok} of {n}" for name, m, sd, ok, n in
-                     by_motion(rows, MOTIONS, lambda r: float(r[3].split()[0]))) + "."
+                     by_motion(rows, groups, lambda r: float(r[3].split()[0]))) + "."
+
+
+def _footer(rows):
+    return alpha_summary(rows, MOTIONS)
 
 
 def main():

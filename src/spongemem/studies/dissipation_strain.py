@@ -23,7 +23,8 @@ import numpy as np
 
 from spongemem.analysis.claims import power_law_exponent
 from spongemem.demo import demo_dict, L
-from spongemem.studies import by_motion, run_parallel, run_study
+from spongemem.studies import run_parallel, run_study
+from spongemem.studies.dissipation import alpha_summary
 
 SEEDS = (1, 2, 3)
 GAMMAS = (0.5, 0.55, 0.6, 0.65)
@@ -68,15 +69,12 @@ def _rows():
             a, e = power_law_exponent(I_C, dE)
             yield [f"{gamma:.2f}", str(seed), ", ".join(f"{1e9 * v:.0f}" for v in dE),
                    f"{a:.2f} +- {e:.2f}", "holds" if 1.6 <= a <= 2.4 else "fails",
-                   ", ".join(f"{v:.3f}" for v in ratio), ", ".join(f"{1e3 * v:.2f}" for v in fmax),
-                   f"{1e3 * fmin.min():.3f}"]
+                   ", ".join(f"{v:.3f}" for v in ratio),
+                   ", ".join(f"{1e3 * v:.2f}" for v in fmax), f"{1e3 * fmin.min():.3f}"]
 
 
 def _footer(rows):
-    groups = tuple((f"{g:.2f}", None) for g in GAMMAS)
-    return "; ".join(f"gamma = {name}: alpha {m:.2f} +- {sd:.2f} (mean +- sd over seeds), "
-                     f"1.6 <= alpha <= 2.4 on {ok} of {n}" for name, m, sd, ok, n in
-                     by_motion(rows, groups, lambda r: float(r[3].split()[0]))) + "."
+    return alpha_summary(rows, tuple((f"{g:.2f}", None) for g in GAMMAS), "gamma = ")
 
 
 def main():
