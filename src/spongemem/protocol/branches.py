@@ -164,35 +164,59 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
     (default: the config's; the longest first keeps the processes busy to the end); they
     are merged in the config's order whatever it is."""
     ops = expand(cfg)
-    spans = branch_spans(ops)
-    if workers <= 1 or len(spans) == 1 or cfg.model is not None:
+    if workers <= 1 or len(branch_spans(ops)) == 1 or cfg.model is not None:
         return make_runner(cfg, out, progress).run()
+    order = None if start is None else [(0, k) for k in start]
+    return run_many([(cfg, out)], progress, workers, order)[0]
+
+
+def run_many(runs, progress=None, workers: int = 2,
+             start: list[tuple[int, int]] | None = None) -> list[dict]:
+    """Run several network configs, ``runs`` = [(config, run directory), ...], their branches
+    sharing one pool of ``workers`` processes; returns their summaries. ``start``: the order
+    of (run, branch) in which the branches start (default: run by run, each in its config's
+    order); each run's branches are merged in its config's order. ``progress`` gets the
+    fraction of all the runs' operations done."""
     progress = progress or (lambda frac, text: None)
-    merger = _Merger(cfg, out)
-    tmp = merger.writer.dir / BRANCHES
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    threads = cfg.solver.threads or max(1, (os.cpu_count() or 1) // workers)
+    spans = [branch_spans(expand(cfg)) for cfg, _ in runs]
+    n_ops = sum(len(expand(cfg)) for cfg, _ in runs)
+    everything = [(j, k) for j, s in enumerate(spans) for k in range(len(s))]
+    waiting = list(start) if start is not None else list(everything)
+    if sorted(waiting) != everything:
+        raise ValueError(f"start must order the branches {everything}, got {start}")
+    if any(cfg.model is not None for cfg, _ in runs):
+        raise ValueError("run_many runs network configs, not reduced models")
+    # the mergers first: a run directory is made before any run's folders go inside it
+    mergers = [_Merger(cfg, out) for cfg, out in runs]
+    tmps = []
+    for m in mergers:
+        tmp = m.writer.dir / BRANCHES
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir()
+        tmps.append(tmp)
+    threads = {j: cfg.solver.threads or max(1, (os.cpu_count() or 1) // workers)
+               for j, (cfg, _) in enumerate(runs)}
     lines: queues.Queue = queues.Queue()
-    waiting = list(start) if start is not None else list(range(len(spans)))
-    if sorted(waiting) != list(range(len(spans))):
-        raise ValueError(f"start must order the branches 0..{len(spans) - 1}, got {start}")
-    # procs: worker id -> process; running: worker id -> its branch (ids are not reused, so a
-    # late line of a worker that ended cannot be taken for its successor's)
-    procs, running, ended, merged, done_ops = {}, {}, {}, 0, 0
+    # procs: worker id -> process; running: worker id -> its (run, branch) (ids are not
+    # reused, so a late line of a worker that ended cannot be taken for its successor's);
+    # meta: worker id -> (its numba threads, its stderr log)
+    procs, meta, running, ended, done_ops = {}, {}, {}, {}, 0
+    merged = [0] * len(runs)
     try:
         # a kill of the parent must stop and merge the branches too
         previous = signal.signal(signal.SIGTERM, _interrupt_once)
     except ValueError:              # not the main thread: no handler, as for a plain run
         previous = None
     try:
-        while merged < len(spans):
+        while merged != [len(s) for s in spans]:
             while waiting and len(running) < workers:
-                idle = [w for w in procs if w not in running]
-                w = idle[0] if idle else _spawn(procs, tmp, threads, lines)
-                k = running[w] = waiting.pop(0)
-                task = tmp / f"{k}.task"
-                task.write_bytes(pickle.dumps((cfg, spans[k])))
+                j, k = waiting.pop(0)
+                idle = [w for w in procs if w not in running and meta[w][0] == threads[j]]
+                w = idle[0] if idle else _spawn(procs, tmps[j], threads[j], lines)
+                meta.setdefault(w, (threads[j], tmps[j] / f"w{w}.log"))
+                running[w] = (j, k)
+                task = tmps[j] / f"{k}.task"
+                task.write_bytes(pickle.dumps((runs[j][0], spans[j][k])))
                 procs[w].stdin.write(f"{task}\n")
                 procs[w].stdin.flush()
             try:
@@ -201,38 +225,40 @@ def run_branches(cfg: C.RunConfig, out, progress=None, workers: int = 2,
                 continue
             if line is not None and not line.startswith(END):
                 done_ops += 1
-                progress(done_ops / len(ops), line.rstrip("\n"))
+                progress(done_ops / n_ops, line.rstrip("\n"))
                 continue
             if w not in running:            # a worker without a branch ended
                 continue
-            k = running.pop(w)
+            j, k = running.pop(w)
             code = int(line[len(END):]) if line is not None else None
             if code != 0:                   # a failed or stopped worker is not reused
                 p = procs.pop(w)
                 _close({w: p})
                 code = p.returncode if code is None else code
-            ended[k] = _outcome(code, tmp / f"{k}.task", tmp / f"w{w}.log", k, spans[k][0])
-            while merged in ended:
-                if ended[merged] is not None:
-                    raise ended[merged]
+            ended[j, k] = _outcome(code, tmps[j] / f"{k}.task", meta[w][1], k, spans[j][k][0])
+            while (j, merged[j]) in ended:
+                if ended[j, merged[j]] is not None:
+                    raise ended[j, merged[j]]
                 with _signals_held():
-                    merger.add(tmp / str(merged))
-                    merged += 1
+                    mergers[j].add(tmps[j] / str(merged[j]))
+                    merged[j] += 1
     except BaseException:
         with _signals_held():
             _stop(procs, running)
-            while merged < len(spans):      # what the others finished, in order
-                merger.add(tmp / str(merged))
-                merged += 1
+            for j, s in enumerate(spans):   # what the others finished, in order
+                while merged[j] < len(s):
+                    mergers[j].add(tmps[j] / str(merged[j]))
+                    merged[j] += 1
         raise
     finally:
         _close(procs)
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
-        summary = merger.close()
-        if merged == len(spans):        # every branch folder is in the run directory now
-            shutil.rmtree(tmp, ignore_errors=True)
-    return summary
+        summaries = [m.close() for m in mergers]
+        for j, s in enumerate(spans):
+            if merged[j] == len(s):     # every branch folder is in the run directory now
+                shutil.rmtree(tmps[j], ignore_errors=True)
+    return summaries
 
 
 def _spawn(procs: dict, tmp: Path, threads: int, lines) -> int:
@@ -313,4 +339,4 @@ def _reap(ps) -> None:
             p.wait()
 
 
-__all__ = ["branch_spans", "default_workers", "run_branches"]
+__all__ = ["branch_spans", "default_workers", "run_branches", "run_many"]
