@@ -68,6 +68,7 @@ def cycle_columns() -> dict:
         "D": c((), ("cycle",), "m", "decay length, h = I_c exp(-x/D) at maximum depth"),
         "D_err": c((), ("cycle",), "m", "standard error of D"),
         "D_free": c((), ("cycle",), "m", "decay length with a free amplitude"),
+        "D_free_err": c((), ("cycle",), "m", "standard error of D_free"),
         "A_free": c((), ("cycle",), "m", "amplitude of the free fit"),
         "F_max": c((), ("cycle",), "N", "largest F_ind"),
         "F_min": c((), ("cycle",), "N", "smallest F_ind (grip < 0)"),
@@ -144,7 +145,7 @@ def indenter_cycle(**known) -> dict:
     profile-based ones (D and its fits, x, footprint) and single-bin NaN profiles."""
     one = np.array([np.nan])
     row = {"I_d_surface": np.nan, "D": np.nan, "D_err": np.nan, "D_free": np.nan,
-           "A_free": np.nan, "x": np.nan, "half_width": np.nan, "mu": np.nan, "motion": "",
+           "D_free_err": np.nan, "A_free": np.nan, "x": np.nan, "half_width": np.nan, "mu": np.nan, "motion": "",
            "profile_max": one, "profile_after": one, "reference": one}
     row.update(known)
     return row
