@@ -50,19 +50,27 @@ def test_compression_slopes_of_a_three_line_curve():
 def test_localisation_needs_a_significant_difference():
     """Claim 7 counts only a plastic D below the elastic one by more than the combined
     standard error: a fit that leaves D unconstrained (a non-exponential profile) is no
-    evidence of localisation."""
+    evidence of localisation, nor a plastic D under the profile's bins (0.125 mm here) as
+    shorter than a bin; and it needs 5 D of free surface beside the indenter."""
     import numpy as np
     from spongemem.analysis.claims import _localisation, _Run
 
-    def run(D_err_plastic):
-        cyc = {"index": [0, 1], "gamma": [0.1, 0.6], "mu": [0.5, 0.5], "D": [3e-4, 1e-4],
-               "D_err": [2e-5, D_err_plastic], "x": [1e-2, 1e-2], "half_width": [1e-3, 1e-3],
-               "protocol": ["P2", "P2"]}
-        return _Run({"cycles": cyc, "series": {}, "x": np.array([0.0, 2e-2]),
+    def run(D_plastic, D_err_plastic, D_elastic=3e-4, x=1e-2):
+        cyc = {"index": [0, 1], "gamma": [0.1, 0.6], "mu": [0.5, 0.5],
+               "D": [D_elastic, D_plastic], "D_err": [2e-5, D_err_plastic], "x": [x, x],
+               "half_width": [1e-3, 1e-3], "protocol": ["P2", "P2"]}
+        return _Run({"cycles": cyc, "series": {}, "x": (np.arange(160) + 0.5) * 1.25e-4,
                      "summary": {"config": {"network": {"l": 5e-4}}}})
 
-    assert _localisation(run(3e-5)).status == "holds"
-    assert _localisation(run(3e-2)).status == "fails"
+    assert _localisation(run(1.5e-4, 3e-5)).status == "holds"
+    assert _localisation(run(1.5e-4, 3e-2)).status == "fails"
+    # 0.02 mm, within a bin: against 0.3 mm it holds, against 0.14 mm it cannot
+    c = _localisation(run(2e-5, 1e-5))
+    assert c.status == "holds" and "plastic 0.02 +- 0.01 mm (under the profile's" in c.measured
+    assert _localisation(run(2e-5, 1e-5, D_elastic=1.4e-4)).status == "fails"
+    # the indenter's edge 0.5 mm from the left plate (at 6 mm at gamma = 0.6): under 5 D
+    c = _localisation(run(1.5e-4, 3e-5, x=7.5e-3))
+    assert c.status == "fails" and "too narrow" in c.measured
 
 
 def test_return_point_memory_against_the_pristine_envelope():

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from pathlib import Path
 
 import numpy as np
 from scipy.signal import savgol_filter
@@ -251,36 +252,64 @@ def power_law_exponent(x, y):
     return float(slope), se
 
 
-def _localisation(r: _Run) -> Claim:
+def _localisation(r: _Run, sample: str = "") -> Claim:
+    """Claim 7 on the cycles of ``r``; ``sample`` (e.g. '28 x 8 sample, wide/') names the
+    run it is measured on when that is not the run whose claims these are."""
     D, dD = r.col("D"), r.col("D_err")
-    out = []
+    nan = np.full(r.n, math.nan)          # (files written before the free fit's error)
+    Df, dDf = (r.col(k) if k in r.cyc else nan for k in ("D_free", "D_free_err"))
+    out, fits = [], []
     for which in ("elastic", "plastic"):
         s = r.state(which) & np.isfinite(D)
         if not s.any():
             out.append((math.nan, math.nan, math.nan))
+            fits.append((math.nan, math.nan))
             continue
         free = _free_surface(r, s)
         out.append((float(np.mean(D[s])), float(np.sqrt(np.sum(dD[s] ** 2)) / s.sum()),
                     float(np.min(free / D[s]))))
+        fits.append((float(np.mean(Df[s])), float(np.sqrt(np.sum(dDf[s] ** 2)) / s.sum())))
     (De, ee, fe), (Dp, ep, fp) = out
+    x = np.asarray(r.run.get("x", []), float)
+    bin_ = float(np.mean(np.diff(x))) if x.size > 1 else math.nan
     # the difference must exceed its standard error: a fit that does not constrain D (a
-    # profile that is not exponential) must not count as a localised dent
+    # profile that is not exponential) must not count as a localised dent, nor a plastic
+    # decay within one profile bin as shorter than that bin
     ok = None if not np.isfinite(De + Dp) else bool(
-        De - Dp > math.hypot(ee, ep) and min(fe, fp) >= 5.0)
+        De - np.fmax(Dp, bin_) > math.hypot(ee, ep) and min(fe, fp) >= 5.0)
+
+    def length(D, err):
+        # a decay within one profile bin is not resolved: only its bound means anything
+        return f"{_f(D * 1e3)} +- {_f(err * 1e3, '{:.2g}')} mm" + (
+            f" (under the profile's {bin_ * 1e3:.3g} mm bins: a bound)" if D < bin_ else "")
     return Claim(7, "plastic dent more localised",
-                 f"D elastic {_f(De * 1e3)} +- {_f(ee * 1e3, '{:.2g}')} mm, plastic "
-                 f"{_f(Dp * 1e3)} +- {_f(ep * 1e3, '{:.2g}')} mm; free surface >= "
-                 f"{_f(min(fe, fp), '{:.1f}')} D"
+                 (f"on the {sample}: " if sample else "") + f"D elastic {length(De, ee)}, "
+                 f"plastic {length(Dp, ep)}; with a free amplitude "
+                 + " and ".join(f"{_f(d * 1e3)} +- {_f(e * 1e3, '{:.2g}')} mm ({w})"
+                                for (d, e), w in zip(fits, ("elastic", "plastic")))
+                 + f"; free surface >= {_f(min(fe, fp), '{:.1f}')} D"
                  + (" (too narrow a sample to tell)" if min(fe, fp) < 5.0 else ""),  # not for NaN
                  "D(plastic) < D(elastic) by more than the standard "
-                 "error, with >= 5 D of free surface on each side", _status(ok))
+                 "error (a plastic D under the profile's bins counts as one bin), with >= 5 D "
+                 "of free surface on each side", _status(ok))
 
 
 def _free_surface(r: _Run, sel):
-    """Free surface (m) between the indenter's edge and the nearer plate, per cycle."""
-    g, x, hw = r.col("gamma")[sel], r.col("x")[sel], r.col("half_width")[sel]
-    left, right = 0.5 * g * r.L0, r.L0 * (1 - 0.5 * g)
-    return np.minimum(x - hw - left, right - x - hw)
+    return free_surface(r.col("gamma")[sel], r.col("x")[sel], r.col("half_width")[sel], r.L0)
+
+
+def free_surface(gamma, x, half_width, L0):
+    """Free surface (m) between an indenter's edge and the nearer plate: the plates close
+    symmetrically from 0 and ``L0`` (m) to strain ``gamma``; ``x`` and ``half_width`` (m) the
+    indenter's centre and half width.
+
+    Examples
+    --------
+    >>> round(float(free_surface(0.5, 0.01, 0.001, 0.02)), 12)    # plates at 5 and 15 mm
+    0.004
+    """
+    g, x, hw = (np.asarray(v, float) for v in (gamma, x, half_width))
+    return np.minimum(x - hw - 0.5 * g * L0, L0 * (1 - 0.5 * g) - x - hw)
 
 
 def compression_slopes(gamma, sigma, gamma_c, gamma_d):
@@ -412,11 +441,18 @@ def _return_point(r: _Run) -> Claim:
                  _status(below and worst <= 0.1))
 
 
-def evaluate(run) -> list[Claim]:
-    """Check the paper's claims (issue 3 numbering) on a loaded run."""
+def evaluate(run, wide=None) -> list[Claim]:
+    """Check the paper's claims (issue 3 numbering) on a loaded run; with ``wide`` (a loaded
+    run on a sample wide enough to constrain D, as the demo's ``wide/``), claim 7 is measured
+    on that run instead."""
     r = _Run(run)
-    return [f(r) for f in (_elastic, _plastic, _frictionless, _grip, _erase, _dissipation,
-                           _localisation, _compression, _return_point)]
+    out = [f(r) for f in (_elastic, _plastic, _frictionless, _grip, _erase, _dissipation,
+                          _localisation, _compression, _return_point)]
+    if wide is not None:
+        net = wide["summary"]["config"].get("network") or {}
+        name = Path(wide["dir"]).name
+        out[6] = _localisation(_Run(wide), f"{net.get('nx')} x {net.get('ny')} sample, {name}/")
+    return out
 
 
 def claims_markdown(claims: list[Claim]) -> str:

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from spongemem.analysis.claims import free_surface
+from spongemem.analysis.observables import dent_profile
 from spongemem.analysis.surface import surface_sag
 
 
@@ -71,9 +73,47 @@ def _overlap_lines(run) -> list[str]:
             f"{100 * np.nanpercentile(ov, 95):.1f} %)"]
 
 
-def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
+def _wide_lines(run, wide) -> list[str]:
+    """The report's section on the wide-sample run ``wide`` (a folder of ``run``)."""
+    net = wide["summary"]["config"].get("network") or {}
+    rel = Path(wide["dir"]).relative_to(Path(run["dir"]))
+    x = np.asarray(wide["x"], float)
+    lines = [f"## The wide sample ({rel}/, claim 7)", "",
+             f"The dent's decay length D on {net.get('nx')} x {net.get('ny')} cells of the same "
+             f"network (L0 = {_mm(float(x[0] + x[-1]))} mm), one cycle in each state from the "
+             f"pristine network; its own run directory and report: [{rel}/report.md]"
+             f"({rel}/report.md).", "",
+             "| cycle | gamma | I_c (mm) | I_d/I_c | D paper form (mm) | D free amplitude (mm) "
+             "| A / I_c | free surface / D | largest rise beside the punch (I_c, at mm) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    cyc = wide["cycles"]
+    for c in range(len(cyc["index"])):
+        Ic, D = float(cyc["I_c"][c]), float(cyc["D"][c])
+        g = float(cyc["gamma"][c])
+        free = float(free_surface(g, cyc["x"][c], cyc["half_width"][c], float(x[0] + x[-1])))
+        # where the surface beside the punch stands above the reference at the deepest
+        # point: material pushed up (pile-up), which no decay h = I exp(-x/D) describes
+        dist, h = dent_profile(x, np.asarray(cyc["reference"][c]) - cyc["profile_max"][c],
+                               float(cyc["x"][c]), float(cyc["half_width"][c]))
+        k = int(np.argmin(h)) if h.size else None
+        rise = "-" if k is None else f"{max(-h[k], 0.0) / Ic:.2f}, {dist[k] * 1e3:.2f}"
+        lines.append(f"| {int(cyc['index'][c])} | {g:.3f} | {_mm(Ic)} | "
+                     f"{_g(float(cyc['I_d_surface'][c]) / Ic, '{:.3f}')} | {_mm(D)} +- "
+                     f"{_mm(float(cyc['D_err'][c]))} | {_mm(float(cyc['D_free'][c]))} +- "
+                     f"{_mm(float(cyc.get('D_free_err', [np.nan] * (c + 1))[c]))} | "
+                     f"{_g(float(cyc['A_free'][c]) / Ic, '{:.2f}')} | {_g(free / D, '{:.1f}')} | "
+                     f"{rise} |")
+    fig = Path(wide["dir"]) / "plots" / "dent_profiles.png"
+    if fig.is_file():
+        lines += ["", f"![wide_dent_profiles]({rel}/plots/dent_profiles.png)"]
+    return lines
+
+
+def write_report(run, figures, extra: str = "", appendix: str = "", wide=None) -> Path:
     """Write ``report.md`` into the run directory and return its path; ``extra`` goes under
-    the title, ``appendix`` after the figures (Markdown)."""
+    the title, ``appendix`` after the figures (Markdown); ``wide``: a loaded run inside this
+    one on a sample wide enough to measure D (the demo's ``wide/``), which decides claim 7
+    and gets a section of its own."""
     s = run["summary"]
     lines = [f"# spongemem run: {s['config'].get('name', 'run')}", "",
              f"spongemem {s['version']}. All values SI unless a column says otherwise; "
@@ -106,7 +146,9 @@ def write_report(run, figures, extra: str = "", appendix: str = "") -> Path:
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
     from spongemem.analysis.claims import claims_markdown, evaluate
     lines += ["", "## The paper's claims (issue 3 numbering; n/a: the run has no such cycles)", "",
-              claims_markdown(evaluate(run))]
+              claims_markdown(evaluate(run, wide))]
+    if wide is not None:
+        lines += ["", *_wide_lines(run, wide)]
     er = run["erase"]
     if len(er.get("gamma", [])):
         lines += ["", "## Erase checks (release, then re-compression to the same gamma)", "",
