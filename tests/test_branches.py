@@ -45,6 +45,13 @@ def test_parallel_branches_give_the_sequential_run(tmp_path):
     s2 = run_branches(cfg, par, workers=2)
     assert s1 == s2 and [c["index"] for c in s1["cycles"]] == [0, 1, 2, 3]
     assert [c["mu"] for c in s1["cycles"]] == [0.5, 0.5, 0.0, 0.0]
+    _same_run(seq, par)
+    assert len(read_group(seq / "results.h5", "erase")["rms"]) == 1
+    assert len(list((seq / "snapshots").iterdir())) == 9
+
+
+def _same_run(seq, par):
+    """The run directories ``seq`` and ``par`` hold the same run (wall times aside)."""
     h5a, h5b = seq / "results.h5", par / "results.h5"
     for g in ("series", "cycles", "erase", "packing"):
         a, b = read_group(h5a, g), read_group(h5b, g)
@@ -54,17 +61,51 @@ def test_parallel_branches_give_the_sequential_run(tmp_path):
                 assert list(a[k]) == list(b[k]), (g, k)
             else:
                 assert np.array_equal(a[k], b[k], equal_nan=True), (g, k)
-    assert len(read_group(h5a, "erase")["rms"]) == 1
     at, bt = read_attrs(h5a), read_attrs(h5b)
     wall = lambda rows: [[r[0], r[1], *r[3:]] for r in rows]  # noqa: E731
     assert wall(at.pop("step_costs")) == wall(bt.pop("step_costs"))
     assert at == bt
-    snaps = sorted(p.name for p in (seq / "snapshots").iterdir())
-    assert snaps == sorted(p.name for p in (par / "snapshots").iterdir()) and len(snaps) == 9
+    snaps = sorted(p.name for p in (seq / "snapshots").iterdir()) \
+        if (seq / "snapshots").is_dir() else []
+    assert snaps == (sorted(p.name for p in (par / "snapshots").iterdir()) if snaps else [])
     for name in snaps:
         assert (seq / "snapshots" / name).read_bytes() == (par / "snapshots" / name).read_bytes()
     assert not (par / "branches").exists()
     assert Path(par / "summary.json").read_text() == Path(seq / "summary.json").read_text()
+
+
+def test_two_runs_in_one_pool_each_give_their_sequential_run(tmp_path):
+    """The demo's way with its wide sample: a second run (another network) inside the first's
+    directory, the branches of both in one pool of two workers in a mixed order; each run
+    directory is its sequential run. `spongemem plot` then takes claim 7 from the inner run
+    and gives it a section of the report."""
+    from typer.testing import CliRunner
+
+    from spongemem.cli import app
+    from spongemem.demo import WIDE
+    from spongemem.protocol.branches import run_many
+    from spongemem.protocol.runner import make_runner
+
+    two = CYCLE + [{"type": "reset"}] + CYCLE
+    a = _cfg(two)
+    d = a.model_dump(mode="json")
+    d["network"]["nx"], d["output"]["snapshots"] = 8, False
+    d["steps"] = [{**two[0], "gamma": 0.1}, *two[1:4], {**two[4], "gamma": 0.6}, *two[5:]]
+    b = parse_config(d)
+    for cfg, name in ((a, "a"), (b, "b")):
+        make_runner(cfg, tmp_path / name).run()
+    par = tmp_path / "par"
+    run_many([(a, par), (b, par / WIDE)], workers=2, start=[(1, 1), (0, 0), (1, 0), (0, 1)])
+    _same_run(tmp_path / "a", par)
+    _same_run(tmp_path / "b", par / WIDE)
+    assert not (par / "branches").exists() and not (par / WIDE / "branches").exists()
+    res = CliRunner().invoke(app, ["plot", str(par)])
+    assert res.exit_code == 0, res.output
+    rep = (par / "report.md").read_text()
+    row = next(r for r in rep.splitlines() if r.startswith("| 7 |"))
+    D = read_group(par / WIDE / "results.h5", "cycles")["D"]
+    assert f"on the 8 x 3 sample, {WIDE}/: D elastic {D[0] * 1e3:.3g}" in row
+    assert f"## The wide sample ({WIDE}/, claim 7)" in rep and (par / WIDE / "report.md").is_file()
 
 
 def test_a_failing_branch_raises_in_the_parent_and_the_others_are_kept(tmp_path, monkeypatch):
@@ -87,3 +128,12 @@ def test_a_failing_branch_raises_in_the_parent_and_the_others_are_kept(tmp_path,
         run_branches(cfg, tmp_path / "run", workers=2)
     cyc = read_group(tmp_path / "run" / "results.h5", "cycles")
     assert list(cyc["index"]) == [0]            # the first branch's cycle, merged
+    # two runs in one pool (one worker: in the order given): the second run's first branch
+    # ran before the failing one and is kept too, each run directory readable
+    from spongemem.protocol.branches import run_many
+    two = tmp_path / "two"
+    with pytest.raises(ValueError, match="on purpose"):
+        run_many([(cfg, two), (cfg, two / "inner")], workers=1,
+                 start=[(0, 0), (1, 0), (0, 1), (1, 1), (0, 2), (1, 2)])
+    for d in (two, two / "inner"):
+        assert list(read_group(d / "results.h5", "cycles")["index"]) == [0]

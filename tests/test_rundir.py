@@ -173,3 +173,22 @@ def test_a_redrawn_demo_report_keeps_its_notes_and_study_tables(tmp_path, name):
     assert ("### Why this geometry" in report) == demo
     assert ("(`python -m spongemem.studies.dissipation_scale`)" in report) == demo
     assert (tmp_path / "plots" / "study_localisation.png").is_file() == demo
+
+
+def test_a_run_into_a_directory_drops_the_wide_run_an_earlier_demo_left(tmp_path):
+    """`spongemem plot` takes claim 7 from DIR/wide when it holds a run (the demo's wide
+    sample), so a run written into DIR without one must not keep an earlier demo's."""
+    from typer.testing import CliRunner
+
+    from spongemem.cli import app
+
+    old = tmp_path / "out" / "wide"
+    old.mkdir(parents=True)
+    (old / "results.h5").write_bytes(b"")
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[model]\nkind = "block"\nstep = 2e-5\n[model.params]\nk = 80.0\n'
+                   'mu = 0.5\nf_plate = 0.01\n\n[[steps]]\ntype = "compress"\ngamma = 0.6\n\n'
+                   '[[steps]]\ntype = "p2"\nI_c = [0.0005, 0.001]\n')
+    r = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "out")])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "out" / "report.md").is_file() and not old.exists()

@@ -45,3 +45,27 @@ def test_the_strain_study_runs_the_demo_p1_from_the_pristine_network_at_each_str
     assert [s.gamma for s in p1] == list(dst.GAMMAS)
     assert all(list(s.I_c) == list(dst.I_C) for s in p1)
     assert not any(getattr(s, "type", "") == "solver" for s in cfg.steps)   # the demo's rate
+
+
+def test_the_demo_wide_sample_is_the_localisation_study_cycle_in_each_state():
+    """Claim 7's sample: the demo's network, punch and motion on WIDE_CELLS, one cycle to 2 l
+    per state, each branch from the pristine network, as the localisation study's runs."""
+    from spongemem.demo import ELASTIC, L, PLASTIC, WIDE_CELLS, demo_config, wide_config
+    from spongemem.protocol.branches import branch_spans, expand
+
+    demo, wide = demo_config(seed=3), wide_config(seed=3)
+    assert (wide.network.nx, wide.network.ny) == WIDE_CELLS
+    assert wide.network.model_dump(exclude={"nx", "ny"}) == demo.network.model_dump(
+        exclude={"nx", "ny"})
+    assert wide.indenters == demo.indenters and wide.solver == demo.solver
+    assert wide.contact == demo.contact
+    ops = expand(wide)
+    spans = branch_spans(ops)
+    assert [[ops[q].kind for q in range(*s)] for s in spans] == [
+        ["compress", "indent", "withdraw"], ["reset", "compress", "indent", "withdraw"]]
+    assert [s.gamma for s in wide.steps if s.type == "compress"] == [ELASTIC, PLASTIC]
+    assert [s.depth for s in wide.steps if s.type == "indent"] == [2 * L, 2 * L]
+    # the free surface beside the punch at the plastic strain, 3.8 mm, is over 5 D of the
+    # longest decay the demo's own sample showed (0.45 mm)
+    L0 = WIDE_CELLS[0] * 3 ** 0.5 * L
+    assert 0.5 * L0 * (1 - PLASTIC) - 2 * L > 5 * 0.45e-3

@@ -67,13 +67,21 @@ _WORKERS_HELP = ("Processes for the config's branches (the steps from one reset 
                  "an integer >= 1; the run directory is the same as with 1.")
 
 
-def _execute(cfg, out: Path, title: str, workers: int = 1, start=None):
-    """Run a config with a progress bar, then write plots and report and print the cycles."""
+def _execute(cfg, out: Path, title: str, workers: int = 1, start=None, wide=None):
+    """Run a config with a progress bar, then write plots and report and print the cycles;
+    ``wide``: a second config (the demo's wide sample) run into ``out/wide`` beside it, its
+    branches and the first's in one pool, ``start`` then (run, branch) pairs."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from spongemem.protocol.branches import run_branches
+    from spongemem.protocol.branches import run_branches, run_many
 
+    from spongemem.demo import WIDE
+
+    if wide is None and (out / WIDE / "results.h5").is_file():
+        # a wide-sample run an earlier demo left here would decide this run's claim 7
+        import shutil
+        shutil.rmtree(out / WIDE)
     con = Console()
     latch = _Interrupt()
     previous = signal.signal(signal.SIGINT, latch)
@@ -88,7 +96,10 @@ def _execute(cfg, out: Path, title: str, workers: int = 1, start=None):
                       console=con, transient=False) as prog:
             task = prog.add_task(title, total=1.0)
             try:
-                run_branches(cfg, out, progress=progress, workers=workers, start=start)
+                if wide is None:
+                    run_branches(cfg, out, progress=progress, workers=workers, start=start)
+                else:
+                    run_many([(cfg, out), (wide, out / WIDE)], progress, workers, start)
             except InputError:
                 prog.live.transient = True      # the error's one line, without a bar above
                 raise
@@ -109,7 +120,8 @@ def _plot(out: Path, con=None, extra: str = ""):
     from rich.console import Console
     from rich.table import Table
 
-    from spongemem.demo import NAMES, report_appendix
+    from spongemem.demo import NAMES, WIDE
+    from spongemem.demo_notes import report_appendix
     from spongemem.plots.figures import plot_run
     from spongemem.results.report import HEADER, _g, cycle_table, write_report
     from spongemem.results.rundir import load_run
@@ -117,6 +129,12 @@ def _plot(out: Path, con=None, extra: str = ""):
     con = con or Console()
     run = load_run(out)
     figs = plot_run(run)
+    wide = None
+    if (out / WIDE / "results.h5").is_file():
+        # a run with a wide-sample run inside (the demo's): its own figures and report, and
+        # it decides claim 7 of this one
+        wide = load_run(out / WIDE)
+        write_report(wide, plot_run(wide))
     appendix = ""
     if run["attrs"].get("config", {}).get("name") in NAMES:
         # a demo's report, drawn by `demo` or redrawn by `plot`, keeps its notes and the
@@ -125,7 +143,7 @@ def _plot(out: Path, con=None, extra: str = ""):
 
         appendix = report_appendix()
         copy_shipped_figures(out)
-    rep = write_report(run, figs, extra, appendix)
+    rep = write_report(run, figs, extra, appendix, wide)
     # the console gets the columns that decide the paper's claims, narrow enough for 80
     # columns; report.md has them all
     from rich import box
@@ -147,8 +165,13 @@ def _plot(out: Path, con=None, extra: str = ""):
     con.print(f"compression: gamma_c = {_g(comp['gamma_c'], '{:.3g}')}, plateau = "
               f"{_g(comp['plateau_stress'], '{:.3g} Pa')}, densification = "
               f"{_g(comp['densification_gamma'], '{:.3g}')}")
+    if wide is not None:
+        wc = wide["cycles"]
+        con.print(f"wide sample ({out / WIDE}): " + ", ".join(
+            f"gamma = {g:.2f}: D = {_g(D * 1e3, '{:.3f}')} +- {_g(e * 1e3, '{:.3f}')} mm"
+            for g, D, e in zip(wc["gamma"], wc["D"], wc["D_err"])))
     by = {}
-    for c in evaluate(run):
+    for c in evaluate(run, wide):
         by.setdefault(c.status, []).append(str(c.number))
     con.print("paper's claims: " + "; ".join(f"{k} {', '.join(v)}" for k, v in by.items()
                                              if v) + " (report: the evidence)")
@@ -158,21 +181,35 @@ def _plot(out: Path, con=None, extra: str = ""):
 
 @app.command()
 def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run directory to write."),
-         quick: bool = typer.Option(False, help="A smaller, faster network (for a first look)."),
+         quick: bool = typer.Option(False, help="A smaller, faster network, without the wide "
+                                    "sample (for a first look)."),
          seed: int = typer.Option(1, "--seed", help="Network seed, an integer >= 0 (the "
                                   "report's seed table compares 1, 2 and 3)."),
          workers: int = typer.Option(None, "--workers", help=_WORKERS_HELP + " Default: one "
-                                     "per branch (5), at most the cores.")):
+                                     "per branch (7, 5 without the wide sample), at most the "
+                                     "cores."),
+         wide: bool = typer.Option(True, "--wide/--no-wide", help="Also run the wide sample "
+                                   "(28 x 8 cells, into OUT/wide) on which claim 7 measures "
+                                   "the dent's decay length D; about 40 s of the demo's 95-103 "
+                                   "on a 2-core VM.")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), plastic P1, and the plastic P2 again with
-    mu = 0, and the plastic P2 quasi-statically (five branches, run in parallel on the cores
-    there are)."""
-    from spongemem.demo import BRANCH_START, demo_config
+    mu = 0, and the plastic P2 quasi-statically (five branches), and a cycle in each state
+    on a wide sample (two more), all in parallel on the cores there are."""
+    from spongemem.demo import BRANCH_START, DEMO_START, demo_config, wide_config
 
     if seed < 0:
         _fail(f"--seed: must be an integer >= 0, got {seed}", 2)
     cfg = demo_config(quick=quick, seed=seed)
-    _execute(cfg, out, "demo", workers=_workers(workers, cfg), start=BRANCH_START)
+    if quick or not wide:
+        _execute(cfg, out, "demo", workers=_workers(workers, cfg), start=BRANCH_START)
+    else:
+        import os
+
+        wcfg = wide_config(seed)
+        n = _workers(workers, cfg) if workers is not None else max(1, min(
+            len(DEMO_START), os.cpu_count() or 1))
+        _execute(cfg, out, "demo", workers=n, start=DEMO_START, wide=wcfg)
 
 
 @app.command()

@@ -2,7 +2,8 @@
 elastic and the plastic state, on samples wide enough to constrain it, at two heights.
 
 The paper finds D(plastic) < D(elastic) (fig. 4). The demo's sample is too narrow for this
-(the free surface beside its punch is about 2 D at gamma = 0.6). Here the demo's network,
+(the free surface beside its punch is about 2 D at gamma = 0.6), so the demo runs this
+study's 28 x 8 cycles of its own seed beside it (:func:`spongemem.demo.wide_dict`). Here the demo's network,
 punch (flat, 4 l) and motion on a 28 cells wide honeycomb (l = 0.5 mm, r/l = 0.16, L0 = 24.2
 mm: at gamma = 0.6 the free surface beside the punch is 3.8 mm), 5 and 8 cells high; one
 cycle to I_c = 2 l at gamma = 0.1 and at 0.6 (rod-rod, plate and floor mu = 0.5), five
@@ -33,14 +34,14 @@ import numpy as np
 
 from spongemem.analysis.observables import dent_profile
 from spongemem.analysis.surface import floor_gap
-from spongemem.demo import ELASTIC, PLASTIC, demo_dict
+from spongemem.demo import ELASTIC, PLASTIC, WIDE_CELLS, wide_dict
 from spongemem.protocol import parse_config
 from spongemem.protocol.runner import make_runner
 from spongemem.studies import run_study
 from spongemem.results.rundir import load_run
 
 L = 5e-4
-NX, HEIGHTS, PUNCH, SEEDS = 28, (5, 8), 4 * L, (1, 2, 3, 4, 5)
+NX, HEIGHTS, PUNCH, SEEDS = WIDE_CELLS[0], (5, WIDE_CELLS[1]), 4 * L, (1, 2, 3, 4, 5)
 PROFILES = []       # (ny, gamma, seed, distance (m), h / I, D (m)) of every run, for figure()
 
 
@@ -49,18 +50,15 @@ def state(ny, gamma, seed, work, mode="rate", kind="honeycomb"):
     the demo's rate or quasistatic; ``kind``: the network, the demo's honeycomb or the
     re-entrant one): the cycle's observables, the sample height (m) before the indentation and
     the free surface (m) between the punch's edge and the nearer plate."""
-    d = demo_dict()
+    d = wide_dict(seed, ny, (gamma,))
     d["solver"]["mode"] = mode
-    d["network"].update(kind=kind, nx=NX, ny=ny, seed=seed)
-    d["indenters"][0]["width"] = PUNCH
-    d["output"].update(samples_per_rod=4, snapshots=False)
-    d["steps"] = [{"type": "compress", "gamma": gamma}, {"type": "indent", "depth": 2 * L},
-                  {"type": "withdraw"}]
+    d["network"]["kind"] = kind
     runner = make_runner(parse_config(d), work)
     runner.run()
     run = load_run(work)
     cyc = run["cycles"]
-    c = {k: float(cyc[k][0]) for k in ("I_c", "I_d_surface", "D", "D_err", "D_free", "A_free")}
+    c = {k: float(cyc[k][0]) for k in ("I_c", "I_d_surface", "D", "D_err", "D_free", "D_free_err",
+                                        "A_free")}
     H = float(np.nanmean(cyc["reference"][0]))
     L0 = NX * 3 ** 0.5 * L
     dist, h = dent_profile(run["x"], cyc["reference"][0] - cyc["profile_max"][0], cyc["x"][0],
@@ -113,7 +111,8 @@ def _rows():
                     c, H, free = state(ny, g, seed, Path(tmp) / "run")
                 yield [f"{NX} x {ny}", f"{g:.2f}", str(seed),
                        f"{c['D'] * 1e3:.3f} +- {c['D_err'] * 1e3:.3f}",
-                       f"{c['D_free'] * 1e3:.3f}", f"{c['A_free'] / c['I_c']:.2f}",
+                       f"{c['D_free'] * 1e3:.3f} +- {c['D_free_err'] * 1e3:.3f}",
+                       f"{c['A_free'] / c['I_c']:.2f}",
                        f"{c['I_d_surface'] / c['I_c']:.3f}", f"{H * 1e3:.2f}",
                        f"{c['D'] / H:.3f}", f"{free / c['D']:.1f}", f"{c['far']:.2f}",
                        f"{c['gap'] * 1e3:.2f}"]

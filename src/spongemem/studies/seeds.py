@@ -2,9 +2,9 @@
 of the demo's network, with what was measured.
 
 Runs the demo's config (``spongemem demo --seed N``: elastic and plastic P2, the erase check,
-plastic P1, the plastic P2 quasi-statically, the plastic P2 with rod-rod mu = 0; its branches
-in parallel, as the demo) on network seeds 1-3 and checks the claims on each run
-(:func:`spongemem.analysis.claims.evaluate`). Each row is one claim of one run. Run::
+plastic P1, the plastic P2 quasi-statically, the plastic P2 with rod-rod mu = 0, and the
+wide sample of claim 7; their branches in parallel, as the demo) on network seeds 1-3 and
+checks the claims on each run (:func:`spongemem.analysis.claims.evaluate`). Each row is one claim of one run. Run::
 
     python -m spongemem.studies.seeds [--out DIR]
 
@@ -13,12 +13,16 @@ It prints the machine and sizes and writes ``seeds.md`` into DIR (default the sh
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 import tempfile
 
 from spongemem.analysis.claims import evaluate
-from spongemem.demo import BRANCH_START, L, demo_dict
-from spongemem.studies import run_parallel, run_study
+from spongemem.demo import DEMO_START, L, WIDE, WIDE_CELLS, demo_dict, wide_config
+from spongemem.protocol import parse_config
+from spongemem.protocol.branches import run_many
+from spongemem.results.rundir import load_run
+from spongemem.studies import run_study
 
 SEEDS = (1, 2, 3)
 
@@ -28,7 +32,10 @@ def _rows():
         d = demo_dict(seed=seed)
         d["output"]["snapshots"] = False
         with tempfile.TemporaryDirectory() as tmp:
-            claims = evaluate(run_parallel(d, Path(tmp) / "run", BRANCH_START)[1])
+            out = Path(tmp) / "run"
+            run_many([(parse_config(d), out), (wide_config(seed), out / WIDE)],
+                     workers=min(2, os.cpu_count() or 1), start=DEMO_START)
+            claims = evaluate(load_run(out), load_run(out / WIDE))
         for c in claims:
             yield [str(seed), str(c.number), c.title, c.measured, c.status]
 
@@ -43,7 +50,8 @@ def _footer(rows):
 
 def main():
     run_study(__doc__, "seeds", "The demo's claims over network seeds",
-              f"demo config (10 x 5 honeycomb, l = {L} m), network seeds "
+              f"demo config (10 x 5 honeycomb, l = {L} m; claim 7 on the "
+              f"{WIDE_CELLS[0]} x {WIDE_CELLS[1]} wide sample), network seeds "
               f"{', '.join(map(str, SEEDS))}",
               ["seed", "#", "claim", "measured", "status"], _rows(), footer=_footer)
 
