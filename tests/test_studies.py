@@ -57,7 +57,9 @@ def test_the_demo_wide_sample_is_the_localisation_study_cycle_in_each_state():
     assert (wide.network.nx, wide.network.ny) == WIDE_CELLS
     assert wide.network.model_dump(exclude={"nx", "ny"}) == demo.network.model_dump(
         exclude={"nx", "ny"})
-    assert wide.indenters == demo.indenters and wide.solver == demo.solver
+    assert wide.indenters == demo.indenters and wide.solver.threads == 1
+    assert wide.solver.model_dump(exclude={"threads"}) == demo.solver.model_dump(
+        exclude={"threads"})
     assert wide.contact == demo.contact
     ops = expand(wide)
     spans = branch_spans(ops)

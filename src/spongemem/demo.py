@@ -71,7 +71,7 @@ def demo_dict(quick: bool = False, seed: int = 1) -> dict:
 
 # the wide sample on which the demo measures the dent's decay length D (claim 7): the demo's
 # rods, punch and motion on 28 x 8 cells (L0 = 24.2 mm; at gamma = 0.6 the free surface
-# beside the punch is 3.8 mm, 14-520 D in the localisation study), one cycle to 2 l in each
+# beside the punch is 3.8 mm, 14-290 D in the localisation study), one cycle to 2 l in each
 # state, each from the pristine network; written as its own run directory, WIDE, inside the
 # demo's
 WIDE, WIDE_CELLS = "wide", (28, 8)
@@ -85,6 +85,10 @@ def wide_dict(seed: int = 1, ny: int = WIDE_CELLS[1], gammas=(ELASTIC, PLASTIC))
     d["name"] = "demo-wide"
     d["network"].update(nx=WIDE_CELLS[0], ny=ny)
     d["output"].update(samples_per_rod=4, snapshots=False)
+    # one numba thread: its 2440 nodes would step in two chunks on two, whose sums round
+    # differently, and the packing follows the last bits (the demo's own network is one
+    # chunk whatever the threads); so the numbers do not depend on --workers or the cores
+    d["solver"]["threads"] = 1
     d["steps"] = []
     for g in gammas:
         d["steps"] += [{"type": "reset"}] * bool(d["steps"]) + [

@@ -352,8 +352,10 @@ l at gamma = 0.1 and one at 0.6, each from the pristine network, and claim 7 is 
 there (about 40 s more demo: 95-103 s in all, 50-59 s with `--no-wide`). These are the 28 x
 8 cycles of the localisation study, which measures D on samples 28 cells wide, 5 and 8 cells
 high, five network seeds (table and figure below, rerun in session 22 with the free fits'
-errors; the study steps on two threads, the demo's workers on one, so their last bits
-differ: for seed 1 the same D to the digits shown, I_d/I_c -0.352 against -0.350); a
+errors, on one thread as the demo's wide run, so that its 28 x 8 seed-1 rows are the demo's
+wide run and every other number is session 15's; on two threads networks of over 1200 nodes step
+in two chunks, whose sums round otherwise, and 28 x 5 seeds 1 and 4 at gamma = 0.6 ended in
+other configurations, D = 0.30 and 0.73 mm against 1.45 and 1.76); a
 throwaway run (session 15) repeated the 28 x 8 cycles quasi-statically. What they show: at
 the demo's rate the 28 x 8 sample gives the paper's ordering; quasi-statically the same
 sample is squeezed up off the floor and gives the reverse; a thinner one bends as a layer.
@@ -372,13 +374,13 @@ the punch, which is what the paper's "more localised" compares; the free-amplitu
 constrained only where the profile decays (its errors in the table).
 
 - **28 x 8 at the demo's rate: the paper's ordering.** Paper-form D =
-  0.34-0.69 mm (median 0.40) in the elastic state and 0.007-0.22 mm (median 0.071) in the
-  plastic one, with 14-520 D of free surface: smaller by more than the two fits' errors on 4
-  of 5 seeds (on the fifth the plastic fit does not constrain D: 0.007 +- 227 mm; on seeds 2
+  0.34-0.69 mm (median 0.40) in the elastic state and 0.013-0.22 mm (median 0.071) in the
+  plastic one, with 14-290 D of free surface: smaller by more than the two fits' errors on 4
+  of 5 seeds (on the fifth the plastic fit does not constrain D: 0.013 +- 1.27 mm; on seeds 2
   and 4 it is under the 0.117 mm profile bins, a bound); the free-amplitude fits put it
-  lower on 4 of 5, by more than their errors on 2 (seeds 1 and 3; on 2 and 4 the plastic
-  free fit does not constrain D, +- 1.1 mm). At gamma = 0.6 the sample's underside stands
-  0.46-2.1 mm (1-4 l) above the floor somewhere along its width (floor gap column; seed 1
+  lower on 4 of 5, by more than their errors on 2 (seeds 1 and 3; on 2, 4 and 5 the plastic
+  free fit does not constrain D, +- 1.1-5.6 mm). At gamma = 0.6 the sample's underside stands
+  0.46-2.0 mm (1-4 l) above the floor somewhere along its width (floor gap column; seed 1
   over a cavity under the middle, where the punch comes down), against 0.06-0.21 mm at
   gamma = 0.1; the demo's own 10 x 5 sample, compressed at the rate, has 0.40, 0.40 and 1.05
   mm on seeds 1-3 (16 x 5: 0.52-0.74 mm, 10 x 8: 0.11-0.58 mm). Further from the punch the plastic surface is not quiet: more
@@ -395,13 +397,12 @@ constrained only where the profile decays (its errors in the table).
   1.0-1.2 mm on all five seeds (A = 0.57-0.86 I_c, I_d/I_c = 0.05-0.09, 3.2-3.8 D of free
   surface), elastic D = 0.08-0.40 mm (A = 0.26-0.39 I_c): the plastic dent is the wider.
 - **28 x 5 at the rate: no ordering, a bending layer.** A layer 6.5 times wider than high
-  arches already at gamma = 0.1 on two of five seeds (floor gaps 2.4 and 3.1 mm, against
-  0.04-0.21 mm on the others; in session 15 seed 3's surface stood 3.4 mm high at the plates
-  and 6.0 mm in the middle before the punch came down; D = 4.7-5.7 mm, the whole layer
-  bending), and on all five at 0.6 (floor gaps 1.5-2.3 mm); every cycle left the surface
-  above the reference (I_d/I_c down to -0.13 at 0.1, -0.02 to -0.36 at 0.6), and D scattered
-  from 0.006 to 0.73 mm (median 0.34, against 0.21 elastic; 0.006-1.8 mm, median 0.70, in
-  session 15: these packings move to other configurations with the last bits).
+  arches already at gamma = 0.1 on two of five seeds (floor gaps 2.3 and 3.1 mm, against
+  0.04-0.21 mm on the others; seed 3's surface 3.4 mm high at the plates and 6.0 mm in the
+  middle before the punch came down; D = 4.6-5.7 mm, the whole layer bending), and on all
+  five at 0.6 (floor gaps 1.5-2.3 mm); every cycle left the surface above the reference
+  (I_d/I_c down to -0.13 at 0.1, -0.02 to -0.36 at 0.6), and D scattered from 0.006 to 1.8 mm
+  (median 0.70, against 0.21 elastic).
 - **Earlier, narrower samples.** On 16 x 5 (sessions 9-14, 2.4-8.8 D of free surface at 0.6)
   the plastic D was 0.20, 0.49 and 0.73 mm against 0.25 +- 0.02 mm elastic, and
   quasi-statically (16 x 5, seeds 1 and 2, before session 8) the surface beside the punch

@@ -3,21 +3,22 @@ elastic and the plastic state, on samples wide enough to constrain it, at two he
 
 The paper finds D(plastic) < D(elastic) (fig. 4). The demo's sample is too narrow for this
 (the free surface beside its punch is about 2 D at gamma = 0.6), so the demo runs this
-study's 28 x 8 cycles of its own seed beside it (:func:`spongemem.demo.wide_dict`). Here the demo's network,
-punch (flat, 4 l) and motion on a 28 cells wide honeycomb (l = 0.5 mm, r/l = 0.16, L0 = 24.2
-mm: at gamma = 0.6 the free surface beside the punch is 3.8 mm), 5 and 8 cells high; one
-cycle to I_c = 2 l at gamma = 0.1 and at 0.6 (rod-rod, plate and floor mu = 0.5), five
-network seeds. D from h = I exp(-x/D) at the deepest point (the paper's form) and from a
-free amplitude, with standard errors; the sample height H (mean of the surface before the
-indentation), D / H, the free surface beside the punch in units of D, and the RMS of h/I
-more than 2 l from the punch's edge (how much the surface moves away from the dent; h > 0
-is below the reference), and the floor gap after the cycle: the largest height of the
-sample's underside above the floor over bands of 2 l
+study's 28 x 8 cycles of its own seed beside it (:func:`spongemem.demo.wide_dict`, whose
+config this study runs: on one numba thread, so that the numbers do not depend on the
+cores). Here the demo's network, punch (flat, 4 l) and motion on a 28 cells wide honeycomb
+(l = 0.5 mm, r/l = 0.16, L0 = 24.2 mm: at gamma = 0.6 the free surface beside the punch is
+3.8 mm), 5 and 8 cells high; one cycle to I_c = 2 l at gamma = 0.1 and at 0.6 (rod-rod,
+plate and floor mu = 0.5), five network seeds. D from h = I exp(-x/D) at the deepest point
+(the paper's form) and from a free amplitude, with standard errors; the sample height H
+(mean of the surface before the indentation), D / H, the free surface beside the punch in
+units of D, and the RMS of h/I more than 2 l from the punch's edge (how much the surface
+moves away from the dent; h > 0 is below the reference), and the floor gap after the cycle:
+the largest height of the sample's underside above the floor over bands of 2 l
 (:func:`~spongemem.analysis.surface.floor_gap`; a sample squeezed upward between the plates
-arches or lifts off the floor). The two heights
-test where D comes from: a decay set by the cells (open cells collapsing under the punch)
-does not change with H, one set by the layer spreading the load over its thickness (a
-compacted, continuum-like layer on the floor) grows with it. Run::
+arches or lifts off the floor). The two heights test where D comes from: a decay set by the
+cells (open cells collapsing under the punch) does not change with H, one set by the layer
+spreading the load over its thickness (a compacted, continuum-like layer on the floor) grows
+with it. Run::
 
     python -m spongemem.studies.localisation [--out DIR]
 
