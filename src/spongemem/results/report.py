@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spongemem.analysis.claims import free_surface
+from spongemem.analysis.claims import claims_markdown, evaluate, free_surface
 from spongemem.analysis.observables import dent_profile
 from spongemem.analysis.surface import surface_sag
 
@@ -144,7 +144,6 @@ def write_report(run, figures, extra: str = "", appendix: str = "", wide=None) -
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
-    from spongemem.analysis.claims import claims_markdown, evaluate
     lines += ["", "## The paper's claims (issue 3 numbering; n/a: the run has no such cycles)", "",
               claims_markdown(evaluate(run, wide))]
     if wide is not None:
