@@ -390,6 +390,17 @@ constrained only where the profile decays (its errors in the table).
   on seeds 1-5 (seed 1, the demo's, ends with the surface above the reference), so on
   the wide sample the paper's localisation and its memory do not meet in one cycle; the
   memory claims are measured on the demo's own sample.
+- **Is 28 cells wide enough? (session 22, throwaway probes: the demo's wide config with
+  16 and 40 cells, seeds 1-5, the plastic state at 40 on seeds 1-3.)** The elastic D grows
+  from 16 to 28 cells and then stays: 0.22-0.26 mm (median 0.25) on 16 x 8, 0.34-0.69
+  (0.40) on 28 x 8, and 0.35-0.46 mm on the three 40 x 8 samples that stay flat; the other
+  two arch as a layer, as 28 x 5 does (D = 1.9 and 3.8 mm, I_d/I_c -0.12). The plastic D
+  is 0.006-0.33 mm on 16 x 8 (median 0.17; seed 2 unconstrained), 0.013-0.22 (0.071) on 28
+  x 8, and 0.018 (unconstrained), 0.41 and 0.12 mm on 40 x 8. Counted with claim 7's rule,
+  the ordering holds on 2 of 5 seeds at 16 cells, 4 of 5 at 28 and 3 of 3 at 40. So 16
+  cells is too narrow for the elastic decay, although it has 20-24 D of free surface
+  beside the punch; the plates still confine it. The wide sample is 28 cells for that
+  reason; the claim's 5 D of free surface is necessary, not sufficient.
 - **28 x 8 quasi-statically: the reverse ordering, on a floating sample.** Compressed
   quasi-statically to 0.6 the sample is squeezed upward between the plates and held there by
   their friction: H = 15.5-15.9 mm (7.2-8.2 mm at the rate; turning the inclined walls upright
