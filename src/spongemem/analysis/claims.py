@@ -22,6 +22,13 @@ from scipy.signal import savgol_filter
 from spongemem.results.rundir import PHASES, cycle_residual, cycle_series
 
 ELASTIC_MAX, PLASTIC_MIN = 0.2, 0.4
+ALPHA_RANGE = (1.6, 2.4)      # claim 6: the issue's range of the exponent round the paper's 2
+ALPHA_TEXT = f"{ALPHA_RANGE[0]} <= alpha <= {ALPHA_RANGE[1]}"
+
+
+def alpha_in_range(alpha: float) -> bool:
+    """Whether a dissipation exponent lies in claim 6's ALPHA_RANGE."""
+    return ALPHA_RANGE[0] <= alpha <= ALPHA_RANGE[1]
 
 
 @dataclass
@@ -222,14 +229,14 @@ def _dissipation(r: _Run) -> Claim:
         if np.unique(np.round(r.col("I_c")[sel], 9)).size >= depths:
             break
     else:
-        return Claim(6, "dissipation ~ I_c^alpha", "-", "1.6 <= alpha <= 2.4", "n/a")
+        return Claim(6, "dissipation ~ I_c^alpha", "-", ALPHA_TEXT, "n/a")
     Ic, dE = r.col("I_c")[sel], r.col("dissipated_energy")[sel]
     alpha, err = power_law_exponent(Ic, dE)
     span = float(Ic.max() / Ic.min())
     return Claim(6, "dissipation ~ I_c^alpha",
                  f"alpha = {alpha:.2f} +- {_f(err, '{:.2f}')} ({name}, {sel.sum()} cycles, I_c "
-                 f"over a factor {span:.2g})", "1.6 <= alpha <= 2.4 in the plastic state",
-                 _status(1.6 <= alpha <= 2.4))
+                 f"over a factor {span:.2g})", f"{ALPHA_TEXT} in the plastic state",
+                 _status(alpha_in_range(alpha)))
 
 
 def power_law_exponent(x, y):

@@ -22,7 +22,7 @@ import tempfile
 
 import numpy as np
 
-from spongemem.analysis.claims import power_law_exponent
+from spongemem.analysis.claims import ALPHA_TEXT, alpha_in_range, power_law_exponent
 from spongemem.demo import PLASTIC, demo_dict, L
 from spongemem.protocol import parse_config, run_config
 from spongemem.studies import by_motion, run_study
@@ -55,7 +55,7 @@ def _rows():
                 dE, ratio = measure(seed, mode, Path(tmp) / "run", cells)
             alpha, err = power_law_exponent(I_C, dE)
             yield [name, str(seed), ", ".join(f"{1e9 * v:.0f}" for v in dE),
-                   f"{alpha:.2f} +- {err:.2f}", "holds" if 1.6 <= alpha <= 2.4 else "fails",
+                   f"{alpha:.2f} +- {err:.2f}", "holds" if alpha_in_range(alpha) else "fails",
                    ", ".join(f"{v:.3f}" for v in ratio)]
 
 
@@ -64,7 +64,7 @@ def alpha_summary(rows, groups, label: str = "") -> str:
     sd over its seeds of alpha (the rows' fourth cell, "alpha +- err") and on how many rows
     claim 6 holds (fifth cell); each name after ``label``."""
     return "; ".join(f"{label}{name}: alpha {m:.2f} +- {sd:.2f} (mean +- sd over seeds), "
-                     f"1.6 <= alpha <= 2.4 on {ok} of {n}" for name, m, sd, ok, n in
+                     f"{ALPHA_TEXT} on {ok} of {n}" for name, m, sd, ok, n in
                      by_motion(rows, groups, lambda r: float(r[3].split()[0]))) + "."
 
 

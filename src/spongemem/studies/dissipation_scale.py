@@ -29,7 +29,7 @@ import tempfile
 
 import numpy as np
 
-from spongemem.analysis.claims import power_law_exponent
+from spongemem.analysis.claims import ALPHA_TEXT, alpha_in_range, power_law_exponent
 from spongemem.demo import PLASTIC, demo_dict, L
 from spongemem.studies import by_motion, run_parallel, run_study
 
@@ -77,7 +77,7 @@ def _rows():
             local = np.diff(np.log(dE)) / np.diff(np.log(Ic))
             a_all = power_law_exponent(Ic, dE)[0]
             yield [name, str(seed), ", ".join(f"{1e9 * v:.0f}" for v in dE), _fit(Ic, dE),
-                   "holds" if 1.6 <= a_all <= 2.4 else "fails", _fit(Ic[deep], dE[deep]),
+                   "holds" if alpha_in_range(a_all) else "fails", _fit(Ic[deep], dE[deep]),
                    ", ".join(f"{v:.2f}" for v in local), ", ".join(f"{v:.3f}" for v in ratio)]
 
 
@@ -86,7 +86,7 @@ def _footer(rows):
     for col, what in ((3, "alpha over 1-6 l"), (5, "alpha over 2-6 l")):
         stats = by_motion(rows, MOTIONS, lambda r, c=col: float(r[c].split()[0]))
         parts += [f"{name}: {what} {m:.2f} +- {sd:.2f} (mean +- sd over seeds)"
-                  + (f", 1.6 <= alpha <= 2.4 on {ok} of {n}" if col == 3 else "")
+                  + (f", {ALPHA_TEXT} on {ok} of {n}" if col == 3 else "")
                   for name, m, sd, ok, n in stats]
     return "; ".join(parts) + "."
 

@@ -21,7 +21,7 @@ import tempfile
 
 import numpy as np
 
-from spongemem.analysis.claims import power_law_exponent
+from spongemem.analysis.claims import alpha_in_range, power_law_exponent
 from spongemem.demo import demo_dict, L
 from spongemem.studies import run_parallel, run_study
 from spongemem.studies.dissipation import alpha_summary
@@ -68,7 +68,7 @@ def _rows():
             dE, ratio, fmax, fmin = runs[gamma]
             a, e = power_law_exponent(I_C, dE)
             yield [f"{gamma:.2f}", str(seed), ", ".join(f"{1e9 * v:.0f}" for v in dE),
-                   f"{a:.2f} +- {e:.2f}", "holds" if 1.6 <= a <= 2.4 else "fails",
+                   f"{a:.2f} +- {e:.2f}", "holds" if alpha_in_range(a) else "fails",
                    ", ".join(f"{v:.3f}" for v in ratio),
                    ", ".join(f"{1e3 * v:.2f}" for v in fmax), f"{1e3 * fmin.min():.3f}"]
 
