@@ -106,6 +106,8 @@ def test_two_runs_in_one_pool_each_give_their_sequential_run(tmp_path):
     D = read_group(par / WIDE / "results.h5", "cycles")["D"]
     assert f"on the 8 x 3 sample, {WIDE}/: D elastic {D[0] * 1e3:.3g}" in row
     assert f"## The wide sample ({WIDE}/, claim 7)" in rep and (par / WIDE / "report.md").is_file()
+    # the top surface's bow after each compression says how the plates moved
+    assert "gamma = 0.20 (rate): " in rep
 
 
 def test_a_failing_branch_raises_in_the_parent_and_the_others_are_kept(tmp_path, monkeypatch):

@@ -314,7 +314,8 @@ class Runner:
         width = self.sim.plates[1].position[0] - self.sim.plates[0].position[0]
         self.writer.packing({"gamma": gamma, "phi": phi / (dh * width), "surface": self.profile(),
                              "bottom": float(np.min(x[:, 1] - md.node_r)),
-                             "floor_gap": floor_gap(x, md.node_r, 2.0 * self.l)})
+                             "floor_gap": floor_gap(x, md.node_r, 2.0 * self.l),
+                             "motion": self.mode})
 
     GRAVITY_BOOST = 100.0    # settling a released sample: x gravity for the numerical free fall
 

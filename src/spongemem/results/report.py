@@ -137,10 +137,12 @@ def write_report(run, figures, extra: str = "", appendix: str = "", wide=None) -
                      "bands of 2 l" if "floor_gap" in pk else "") + "):", "",
                   " | ".join(f"{v:.2f}" for v in phi[:top + 1]), ""]
         sags = [surface_sag(run["x"], pk["surface"][q]) for q in range(len(pk["gamma"]))]
+        # (files before session 22 have no motion column)
+        how = [f" ({m})" if m else "" for m in pk.get("motion", [""] * len(sags))]
         lines += ["Top surface after each compression, in the run's order: outer thirds minus "
                   "middle third of its span (> 0: the paper's slight U-shaped depression, SI "
-                  "fig. 3a; < 0: a dome): " + ", ".join(f"gamma = {g:.2f}: {_mm(v)} mm"
-                                        for g, v in zip(pk["gamma"], sags)), ""]
+                  "fig. 3a; < 0: a dome): " + ", ".join(f"gamma = {g:.2f}{m}: {_mm(v)} mm"
+                                        for g, m, v in zip(pk["gamma"], how, sags)), ""]
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]

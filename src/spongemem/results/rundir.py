@@ -110,6 +110,8 @@ def packing_columns(B: int) -> dict:
         "bottom": c((), ("compression",), "m", "lowest rod surface above the floor"),
         "floor_gap": c((), ("compression",), "m", "largest height of the sample's underside "
                        "above the floor, over bands of 2 rod lengths"),
+        "motion": c((), ("compression",), "", "how the plates moved: rate or quasistatic",
+                    "str"),
     }
 
 
