@@ -190,7 +190,7 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
                                      "cores."),
          wide: bool = typer.Option(True, "--wide/--no-wide", help="Also run the wide sample "
                                    "(28 x 8 cells, into OUT/wide) on which claim 7 measures "
-                                   "the dent's decay length D; about 40 s of the demo's 95-103 "
+                                   "the dent's decay length D; about 40-50 s of the demo's 95-111 "
                                    "on a 2-core VM.")):
     """The paper's experiment on the embedded default network: elastic and plastic P2,
     release and re-compression (the erase check), plastic P1, and the plastic P2 again with

@@ -349,7 +349,7 @@ gamma = 0.6, against the 5 D the claim asks for). So since session 22 the demo a
 wide sample (`wide/`, section above): the same honeycomb, rods, punch and motion on 28 x 8
 cells (L0 = 24.2 mm, 3.8 mm of free surface beside the punch at gamma = 0.6), one cycle to 2
 l at gamma = 0.1 and one at 0.6, each from the pristine network, and claim 7 is measured
-there (about 40 s more demo: 95-103 s in all, 50-59 s with `--no-wide`). These are the 28 x
+there (about 40-50 s more demo: 95-111 s in all, 50-59 s with `--no-wide`). These are the 28 x
 8 cycles of the localisation study, which measures D on samples 28 cells wide, 5 and 8 cells
 high, five network seeds (table and figure below, rerun in session 22 with the free fits'
 errors, on one thread as the demo's wide run, so that its 28 x 8 seed-1 rows are the demo's
