@@ -192,3 +192,23 @@ def test_a_run_into_a_directory_drops_the_wide_run_an_earlier_demo_left(tmp_path
     r = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "out")])
     assert r.exit_code == 0, r.output
     assert (tmp_path / "out" / "report.md").is_file() and not old.exists()
+
+
+def test_the_demo_runs_its_wide_sample_unless_quick_or_told_not_to(monkeypatch, tmp_path):
+    """`spongemem demo` hands the wide sample's config (its own seed) to the run, with the
+    start order of both runs' branches; `--no-wide` and `--quick` run the demo's alone."""
+    from typer.testing import CliRunner
+
+    import spongemem.cli as cli
+    from spongemem.demo import BRANCH_START, DEMO_START, WIDE_CELLS
+
+    calls = []
+    monkeypatch.setattr(cli, "_execute", lambda cfg, out, title, workers=1, start=None,
+                        wide=None: calls.append((cfg, start, wide)))
+    for args in ([], ["--no-wide"], ["--quick"], ["--seed", "3"]):
+        r = CliRunner().invoke(cli.app, ["demo", "--out", str(tmp_path), *args])
+        assert r.exit_code == 0, r.output
+    (c0, s0, w0), (_, s1, w1), (c2, s2, w2), (c3, _, w3) = calls
+    assert (w0.network.nx, w0.network.ny) == WIDE_CELLS and s0 == DEMO_START
+    assert w0.network.seed == c0.network.seed == 1 and w3.network.seed == c3.network.seed == 3
+    assert w1 is None and w2 is None and s1 == s2 == BRANCH_START and c2.network.nx < 10
