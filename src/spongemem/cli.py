@@ -52,12 +52,13 @@ class _Interrupt:
             raise KeyboardInterrupt
 
 
-def _workers(value: int | None, cfg) -> int:
-    """``--workers``: an integer >= 1; None: one per branch of the config, at most the cores."""
+def _workers(value: int | None, *cfgs) -> int:
+    """``--workers``: an integer >= 1; None: one per branch of the configs, at most the
+    cores."""
     from spongemem.protocol.branches import default_workers
 
     if value is None:
-        return default_workers(cfg)
+        return default_workers(*cfgs)
     if value < 1:
         _fail(f"--workers: must be an integer >= 1, got {value}", 2)
     return value
@@ -204,12 +205,9 @@ def demo(out: Path = typer.Option(Path("spongemem-demo"), "--out", help="Run dir
     if quick or not wide:
         _execute(cfg, out, "demo", workers=_workers(workers, cfg), start=BRANCH_START)
     else:
-        import os
-
         wcfg = wide_config(seed)
-        n = _workers(workers, cfg) if workers is not None else max(1, min(
-            len(DEMO_START), os.cpu_count() or 1))
-        _execute(cfg, out, "demo", workers=n, start=DEMO_START, wide=wcfg)
+        _execute(cfg, out, "demo", workers=_workers(workers, cfg, wcfg), start=DEMO_START,
+                 wide=wcfg)
 
 
 @app.command()

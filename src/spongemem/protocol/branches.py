@@ -56,12 +56,13 @@ def branch_spans(ops) -> list[tuple[int, int]]:
     return list(zip(starts, starts[1:] + [len(ops)]))
 
 
-def default_workers(cfg: C.RunConfig) -> int:
-    """Processes worth using for ``cfg``: its branches, at most the cores (1 for a reduced
-    model, which runs in one)."""
-    if cfg.model is not None:
+def default_workers(*cfgs: C.RunConfig) -> int:
+    """Processes worth using for the configs ``cfgs`` run in one pool (:func:`run_many`):
+    their branches, at most the cores (1 for a reduced model, which runs in one)."""
+    if any(cfg.model is not None for cfg in cfgs):
         return 1
-    return max(1, min(len(branch_spans(expand(cfg))), os.cpu_count() or 1))
+    branches = sum(len(branch_spans(expand(cfg))) for cfg in cfgs)
+    return max(1, min(branches, os.cpu_count() or 1))
 
 
 END = "\x00end "      # a worker's line after each task: END + exit status (0, 1, 130)
@@ -178,8 +179,9 @@ def run_many(runs, progress=None, workers: int = 2,
     order); each run's branches are merged in its config's order. ``progress`` gets the
     fraction of all the runs' operations done."""
     progress = progress or (lambda frac, text: None)
-    spans = [branch_spans(expand(cfg)) for cfg, _ in runs]
-    n_ops = sum(len(expand(cfg)) for cfg, _ in runs)
+    ops = [expand(cfg) for cfg, _ in runs]
+    spans = [branch_spans(o) for o in ops]
+    n_ops = sum(len(o) for o in ops)
     everything = [(j, k) for j, s in enumerate(spans) for k in range(len(s))]
     waiting = list(start) if start is not None else list(everything)
     if sorted(waiting) != everything:

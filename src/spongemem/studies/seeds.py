@@ -13,14 +13,13 @@ It prints the machine and sizes and writes ``seeds.md`` into DIR (default the sh
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 import tempfile
 
 from spongemem.analysis.claims import evaluate
 from spongemem.demo import DEMO_START, L, WIDE, WIDE_CELLS, demo_dict, wide_config
 from spongemem.protocol import parse_config
-from spongemem.protocol.branches import run_many
+from spongemem.protocol.branches import default_workers, run_many
 from spongemem.results.rundir import load_run
 from spongemem.studies import run_study
 
@@ -33,8 +32,9 @@ def _rows():
         d["output"]["snapshots"] = False
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "run"
-            run_many([(parse_config(d), out), (wide_config(seed), out / WIDE)],
-                     workers=min(2, os.cpu_count() or 1), start=DEMO_START)
+            cfg, wide = parse_config(d), wide_config(seed)
+            run_many([(cfg, out), (wide, out / WIDE)], workers=default_workers(cfg, wide),
+                     start=DEMO_START)
             claims = evaluate(load_run(out), load_run(out / WIDE))
         for c in claims:
             yield [str(seed), str(c.number), c.title, c.measured, c.status]
