@@ -453,13 +453,15 @@ def evaluate(run, wide=None) -> list[Claim]:
     run on a sample wide enough to constrain D, as the demo's ``wide/``), claim 7 is measured
     on that run instead."""
     r = _Run(run)
-    out = [f(r) for f in (_elastic, _plastic, _frictionless, _grip, _erase, _dissipation,
-                          _localisation, _compression, _return_point)]
+    localisation = _localisation
     if wide is not None:
         net = wide["summary"]["config"].get("network") or {}
-        name = Path(wide["dir"]).name
-        out[6] = _localisation(_Run(wide), f"{net.get('nx')} x {net.get('ny')} sample, {name}/")
-    return out
+        sample = f"{net.get('nx')} x {net.get('ny')} sample, {Path(wide['dir']).name}/"
+
+        def localisation(_):
+            return _localisation(_Run(wide), sample)
+    return [f(r) for f in (_elastic, _plastic, _frictionless, _grip, _erase, _dissipation,
+                           localisation, _compression, _return_point)]
 
 
 def claims_markdown(claims: list[Claim]) -> str:

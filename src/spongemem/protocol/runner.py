@@ -417,7 +417,8 @@ class Runner:
                 "motion": cyc.motion if cyc.motion == self.mode else "mixed", **ob,
                 "I_d_surface": I_d_s,
                 "D": paper["D"], "D_err": paper["D_err"], "D_free": free["D"],
-                "D_free_err": free["D_err"], "A_free": free["A"], "x": float(ind.position[0]), "half_width": hw,
+                "D_free_err": free["D_err"], "A_free": free["A"], "x": float(ind.position[0]),
+                "half_width": hw,
                 "first_record": cyc.first, "last_record": last - 1,
                 "profile_max": cyc.profile_max, "profile_after": after,
                 "reference": self.reference})

@@ -78,19 +78,22 @@ def _wide_lines(run, wide) -> list[str]:
     net = wide["summary"]["config"].get("network") or {}
     rel = Path(wide["dir"]).relative_to(Path(run["dir"]))
     x = np.asarray(wide["x"], float)
+    L0 = float(x[0] + x[-1])          # the bins' centres span the pristine width
     lines = [f"## The wide sample ({rel}/, claim 7)", "",
              f"The dent's decay length D on {net.get('nx')} x {net.get('ny')} cells of the same "
-             f"network (L0 = {_mm(float(x[0] + x[-1]))} mm), one cycle in each state from the "
+             f"network (L0 = {_mm(L0)} mm), one cycle in each state from the "
              f"pristine network; its own run directory and report: [{rel}/report.md]"
              f"({rel}/report.md).", "",
              "| cycle | gamma | I_c (mm) | I_d/I_c | D paper form (mm) | D free amplitude (mm) "
              "| A / I_c | free surface / D | largest rise beside the punch (I_c, at mm) |",
              "|---|---|---|---|---|---|---|---|---|"]
     cyc = wide["cycles"]
-    for c in range(len(cyc["index"])):
+    n = len(cyc["index"])
+    free_err = cyc.get("D_free_err", np.full(n, np.nan))    # (files before session 22)
+    for c in range(n):
         Ic, D = float(cyc["I_c"][c]), float(cyc["D"][c])
         g = float(cyc["gamma"][c])
-        free = float(free_surface(g, cyc["x"][c], cyc["half_width"][c], float(x[0] + x[-1])))
+        free = float(free_surface(g, cyc["x"][c], cyc["half_width"][c], L0))
         # where the surface beside the punch stands above the reference at the deepest
         # point: material pushed up (pile-up), which no decay h = I exp(-x/D) describes
         dist, h = dent_profile(x, np.asarray(cyc["reference"][c]) - cyc["profile_max"][c],
@@ -100,7 +103,7 @@ def _wide_lines(run, wide) -> list[str]:
         lines.append(f"| {int(cyc['index'][c])} | {g:.3f} | {_mm(Ic)} | "
                      f"{_g(float(cyc['I_d_surface'][c]) / Ic, '{:.3f}')} | {_mm(D)} +- "
                      f"{_mm(float(cyc['D_err'][c]))} | {_mm(float(cyc['D_free'][c]))} +- "
-                     f"{_mm(float(cyc.get('D_free_err', [np.nan] * (c + 1))[c]))} | "
+                     f"{_mm(float(free_err[c]))} | "
                      f"{_g(float(cyc['A_free'][c]) / Ic, '{:.2f}')} | {_g(free / D, '{:.1f}')} | "
                      f"{rise} |")
     fig = Path(wide["dir"]) / "plots" / "dent_profiles.png"

@@ -147,7 +147,8 @@ def indenter_cycle(**known) -> dict:
     profile-based ones (D and its fits, x, footprint) and single-bin NaN profiles."""
     one = np.array([np.nan])
     row = {"I_d_surface": np.nan, "D": np.nan, "D_err": np.nan, "D_free": np.nan,
-           "D_free_err": np.nan, "A_free": np.nan, "x": np.nan, "half_width": np.nan, "mu": np.nan, "motion": "",
+           "D_free_err": np.nan, "A_free": np.nan, "x": np.nan, "half_width": np.nan,
+           "mu": np.nan, "motion": "",
            "profile_max": one, "profile_after": one, "reference": one}
     row.update(known)
     return row
