@@ -13,7 +13,8 @@ from numba import prange
 
 from spongemem.engine.jit import kernel
 from spongemem.engine.kernels import (BODY0, D_FRIC, D_VISC, E_GRAV, GUARD_I, add_buffers,
-                                      compute_forces, element_forces, nodal_force)
+                                      compute_forces, element_forces, nodal_force,
+                                      node_share)
 from spongemem.engine.neighbors import NB_D2, NB_XB, NB_YB
 
 DONE, REBUILD, GUARD, MAXITER = 0, 1, 2, 3
@@ -153,8 +154,9 @@ def _verlet_nodes(mode, dt, x, xp, v, f, fbuf, frange, stats, free, vpres, m, m_
     # equal shares of the nodes (the element pass's ranges balance its contacts: on the 10 k
     # benchmark packing 5777 and 4098 nodes, and this pass gained 1.6x instead of 1.85x)
     for c in prange(C):
-        d2c[c] = _vchunk((N * c) // C, (N * (c + 1)) // C, mode, C, dt, x, xp, v, f, fbuf,
-                         frange, free, vpres, m, m_grav, gx, gy, fext, eta, nb_row, stats[c])
+        lo, hi = node_share(N, c, C)
+        d2c[c] = _vchunk(lo, hi, mode, C, dt, x, xp, v, f, fbuf, frange, free, vpres, m, m_grav,
+                         gx, gy, fext, eta, nb_row, stats[c])
     return d2c.max()
 
 

@@ -271,13 +271,21 @@ def _node_totals(lo, hi, C, dt, x, v, f, fbuf, frange, m, m_grav, gx, gy, fext, 
         st[D_VISC] += b
 
 
+@kernel(inline="always")
+def node_share(N, c, C):
+    """Nodes [lo, hi) of chunk ``c`` of ``C`` in a node pass: equal shares, since a node costs
+    the same there (the element pass's ranges balance its contacts instead)."""
+    return (N * c) // C, (N * (c + 1)) // C
+
+
 @kernel(parallel=True)
 def _node_pass(x, v, dt, f, fbuf, frange, stats, m, m_grav, gvec, fext, eta):
     C = stats.shape[0]
     N = x.shape[0]
-    for c in prange(C):     # a node's cost here is the same for all: equal shares
-        _node_totals((N * c) // C, (N * (c + 1)) // C, C, dt, x, v, f, fbuf, frange, m, m_grav,
-                     gvec[0], gvec[1], fext, eta, stats[c])
+    for c in prange(C):
+        lo, hi = node_share(N, c, C)
+        _node_totals(lo, hi, C, dt, x, v, f, fbuf, frange, m, m_grav, gvec[0], gvec[1], fext,
+                     eta, stats[c])
 
 
 @kernel()
