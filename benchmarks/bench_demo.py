@@ -15,10 +15,9 @@ sample's compression is most of it).
 from __future__ import annotations
 
 import tempfile
-import time
 
 import machine  # (benchmarks/machine.py, beside this script)
-from bench_engine import _load, _save, rows_evaluated
+from bench_engine import _load, _save, rows_evaluated, timed_run
 from spongemem.demo import PLASTIC, demo_dict, wide_dict
 from spongemem.protocol import parse_config
 from spongemem.protocol.runner import make_runner
@@ -39,14 +38,7 @@ def compressed(d: dict, work):
 def step_cost(sim, fn) -> float:
     """Best seconds per step over REPEATS runs of STEPS steps, each from the state saved in
     ``fn`` (positions, plates and contact histories: ``bench_engine._save``)."""
-    best = float("inf")
-    for _ in range(REPEATS):
-        _load(sim, fn)
-        sim.run(20)
-        t = time.perf_counter()
-        sim.run(STEPS)
-        best = min(best, (time.perf_counter() - t) / STEPS)
-    return best
+    return sim.model.n_nodes / max(timed_run(_load(sim, fn), STEPS) for _ in range(REPEATS))
 
 
 def main():

@@ -208,16 +208,22 @@ def node_steps(cells, threads, gamma, steps, cache=True, copies=1):
     best, builds = 0.0, 0
     for k in range(REPEATS):
         sim = state(cache or k > 0)     # built at most once
-        sim.run(20)
         b0 = sim.neighbors.builds
-        t = time.perf_counter()
-        sim.run(steps)
-        best = max(best, sim.model.n_nodes * steps / (time.perf_counter() - t))
+        best = max(best, timed_run(sim, steps))
         builds = max(builds, sim.neighbors.builds - b0)
     # a packing that is not at rest moves through the skin and rebuilds: its speed says so
     vmax = float(np.sqrt(np.max(np.sum(sim.v ** 2, axis=1))))
     return (sim.model.n_nodes, best, sim.contact_summary()["contacts"], builds, sim.chunks, vmax,
             rows_evaluated(sim))
+
+
+def timed_run(sim, steps: int) -> float:
+    """Node-steps/s of ``steps`` explicit steps of ``sim``, after 20 untimed ones (the list
+    and contact histories of stepping)."""
+    sim.run(20)
+    t = time.perf_counter()
+    sim.run(steps)
+    return sim.model.n_nodes * steps / (time.perf_counter() - t)
 
 
 def rows_evaluated(sim) -> float:
@@ -245,10 +251,7 @@ def interleaved(rounds=5):
     for _ in range(rounds):
         for name, make, steps in cases:
             sim = make()
-            sim.run(20)
-            t = time.perf_counter()
-            sim.run(steps)
-            rates[name].append(sim.model.n_nodes * steps / (time.perf_counter() - t))
+            rates[name].append(timed_run(sim, steps))
             rows[name] = (sim.model.n_nodes, rows_evaluated(sim))
     base = np.array(rates["10 k"])
     print(f"one thread, interleaved ({rounds} rounds, each run from the cached state):")
