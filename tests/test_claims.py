@@ -285,3 +285,31 @@ def test_return_point_claim_is_decided_by_the_quasi_static_sequence(monkeypatch)
     assert "rate: joins the pristine envelope at I_c^(n-1) within 30 %" in c.measured
     assert claim(["quasistatic"] * 3 + ["rate"] * 3).status == "fails"   # the hardening one
     assert claim(None).status == "fails"          # both sequences, judged together
+
+
+def test_claim_2_covers_every_plastic_cycle_up_to_three_rod_lengths():
+    """Claim 2 is "every cycle with I_c up to 3 l" in the plastic state: a P1 cycle that keeps
+    no dent fails it as a P2 cycle would, the same cycle deeper than 3 l does not count, and
+    the measured text names the weakest cycle. Claim 3 pairs a mu = 0 cycle with the
+    frictional cycles of its own protocol, depth and motion."""
+    import numpy as np
+    from spongemem.analysis.claims import _frictionless, _plastic, _Run
+
+    l = 5e-4
+
+    def run(Ic_p1, ratio_p1=0.05):
+        Ic = np.array([2 * l, 3 * l, Ic_p1, 2 * l])
+        ratio = np.array([0.3, 0.3, ratio_p1, 0.01])
+        cyc = {"index": list(range(4)), "gamma": [0.6] * 4, "mu": [0.5, 0.5, 0.5, 0.0],
+               "I_c": Ic, "I_d_surface": ratio * Ic, "protocol": ["P2", "P2", "P1", "P2"],
+               "motion": ["rate"] * 4}
+        return _Run({"cycles": cyc, "series": {}, "summary": {"config": {"network": {"l": l}}}})
+
+    c = _plastic(run(1 * l))
+    assert c.status == "fails" and "lowest 0.05 (P1, 0.5 mm, rate)" in c.measured
+    assert _plastic(run(4 * l)).status == "holds"          # deeper than 3 l: not covered
+    assert _plastic(run(1 * l, ratio_p1=0.12)).status == "holds"
+    # the mu = 0 P2 cycle at 2 l is compared with the P2 cycle at 2 l (0.3), not with a P1
+    # cycle of the same depth keeping 0.05 (against which 0.01 is more than a quarter)
+    c3 = _frictionless(run(2 * l))
+    assert c3.status == "holds" and "(mu > 0: 0.3)" in c3.measured

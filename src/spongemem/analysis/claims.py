@@ -100,27 +100,38 @@ def _elastic(r: _Run) -> Claim:
 
 
 def _plastic_cycles(r: _Run):
-    sel = r.state("plastic") & r.protocol("P2")
+    """The cycles claim 2 covers: "every cycle" in the plastic state with mu > 0 and I_c up
+    to 3 rod lengths, whatever its protocol (P1, P2, single indentations)."""
+    sel = r.state("plastic")
     if np.isfinite(r.l):
         sel &= r.col("I_c") <= 3.0 * r.l * (1 + 1e-6)
     return sel
 
 
 def _plastic(r: _Run) -> Claim:
-    v = r.ratio()[_plastic_cycles(r)]
+    sel = np.nonzero(_plastic_cycles(r))[0]
+    v = r.ratio()[sel]
     ok = bool(np.all(v >= 0.1)) if v.size else None
-    return Claim(2, "plastic state keeps the dent", f"I_d/I_c = {', '.join(_f(x) for x in v) or '-'}",
-                 "I_d(surface)/I_c >= 0.1 in every plastic P2 cycle with I_c <= 3 l", _status(ok))
+    txt = f"I_d/I_c = {', '.join(_f(x) for x in v) or '-'}"
+    if v.size:
+        # which cycle is the weakest: protocol, depth, motion
+        c = sel[np.argmin(v)]
+        how = [r.text("protocol")[c], f"{_f(r.col('I_c')[c] * 1e3)} mm", r.text("motion")[c]]
+        txt += f"; lowest {_f(v.min())} ({', '.join(w for w in how if w)})"
+    return Claim(2, "plastic state keeps the dent", txt,
+                 "I_d(surface)/I_c >= 0.1 in every plastic cycle with I_c <= 3 l", _status(ok))
 
 
 def _frictionless(r: _Run) -> Claim:
-    rat, Ic, motion = r.ratio(), r.col("I_c"), np.array(r.text("motion"))
+    rat, Ic = r.ratio(), r.col("I_c")
+    motion, proto = np.array(r.text("motion")), np.array(r.text("protocol"))
     zero = np.nonzero(r.state("frictionless"))[0]
     plastic = np.nonzero(_plastic_cycles(r))[0]
     pairs = []
     for c in zero:
-        # the same run with mu = 0: the same depth, the punch moved the same way
-        same = plastic[np.isclose(Ic[plastic], Ic[c], rtol=1e-3) & (motion[plastic] == motion[c])]
+        # the same run with mu = 0: the same protocol and depth, the punch moved the same way
+        same = plastic[np.isclose(Ic[plastic], Ic[c], rtol=1e-3) & (motion[plastic] == motion[c])
+                       & (proto[plastic] == proto[c])]
         if same.size:
             pairs.append((rat[c], float(np.mean(rat[same]))))
     # a frictionless surface left above the reference has not sprung back, and a frictional
