@@ -24,6 +24,15 @@ def test_defaults_and_example_parse():
     assert cfg.contact.mu == 0.5 and cfg.network.kind == "honeycomb"
     ex = parse_config(tomllib.loads(example_config()))
     assert [s.type for s in ex.steps] == ["compress", "p2", "release", "compress", "p2"]
+    # its commented "other steps", uncommented, are valid steps too (with their options)
+    text = example_config()
+    head, other = text.split("# Other steps")
+    lines = [ln[2:] for ln in other.splitlines()[1:] if ln.startswith("# ")]
+    more = parse_config(tomllib.loads(head.replace("# rate = 2e-3", "rate = 2e-3")
+                                      + "\n".join(lines)))
+    assert [s.type for s in more.steps][5:] == ["indent", "hold", "withdraw", "p1", "repeat",
+                                                "friction", "reset"]
+    assert more.steps[5].x == 4e-3 and more.steps[4].rate == 2e-3
 
 
 @pytest.mark.parametrize("data, field", [
@@ -35,7 +44,7 @@ def test_defaults_and_example_parse():
     ({"steps": [{"type": "jump"}]}, "steps[0]:"),
     ({**BASE, "network": {"nx": 1}}, "network.nx:"),
     ({**BASE, "contact": {"mu": 0.3, "mu_k": 0.5}}, "contact:"),
-    ({**BASE, "indenters": [{"name": "a"}, {"name": "a"}]}, "config:"),
+    ({**BASE, "indenters": [{"name": "a"}, {"name": "a"}]}, "indenters:"),
     ({"steps": [{"type": "indent", "depth": 1e-3, "indenter": "nope"}]}, "unknown indenter"),
     ({"steps": [{"type": "repeat", "times": 2, "steps": [{"type": "hold", "time": -1}]}]},
      "steps[0].steps[0].time:"),

@@ -215,3 +215,86 @@ def test_a_relaxation_stopped_mid_rearrangement_is_extended(tmp_path):
         stalled = len(g) > 1 and res > 0.5 * g[-2][1]
         assert ok or res <= r.AVALANCHE or len(g) == 1 + r.EXTENSIONS or stalled
     assert r.extended == sum(len(g) - 1 for g in groups)
+
+
+def test_an_indent_moves_to_its_x_and_measures_from_the_unindented_surface(tmp_path):
+    """``indent.x`` writes a second dent at another site with the same indenter: its depth
+    zero is the first contact with the unindented sample (the reference rods), the same as in
+    a run that indents there first, although the first dent has moved the surface."""
+    W = 5 * math.sqrt(3) * L
+    comp = {"type": "compress", "gamma": 0.3}
+    here = Runner(_cfg([comp, {"type": "indent", "depth": 1.5 * L, "x": 0.3 * W},
+                        {"type": "withdraw"}, {"type": "indent", "depth": L, "x": 0.65 * W},
+                        {"type": "withdraw"}]), tmp_path / "two")
+    here.run()
+    fresh = Runner(_cfg([comp, {"type": "indent", "depth": L, "x": 0.65 * W},
+                         {"type": "withdraw"}]), tmp_path / "one")
+    fresh.run()
+    two, one = load_run(tmp_path / "two"), load_run(tmp_path / "one")
+    assert list(two["cycles"]["x"]) == pytest.approx([0.3 * W, 0.65 * W], rel=1e-12)
+
+    def zero(run, c):        # depth zero = indenter height + depth, over the cycle's records
+        ser, cyc = run["series"], run["cycles"]
+        k = slice(cyc["first_record"][c], cyc["last_record"][c] + 1)
+        z = ser["indenter_position"][k, 0, 1] + ser["depth"][k, 0]
+        assert np.ptp(z) < 1e-12 * L
+        return z[0]
+
+    assert zero(two, 1) == pytest.approx(zero(one, 0), abs=1e-9 * L)
+    # the surface at the second site did move between the two (else the test shows nothing)
+    bins = two["x"]
+    site = np.abs(bins - 0.65 * W) <= L
+    moved = two["cycles"]["profile_after"][0][site] - two["cycles"]["reference"][0][site]
+    assert np.max(np.abs(moved)) > 1e-3 * L
+    assert two["cycles"]["I_c"][1] == pytest.approx(L, rel=1e-9)
+
+
+def test_an_indent_rate_sets_the_punch_speed(tmp_path):
+    """``indent.rate`` (m/s) moves the punch at that speed: at half the default speed the
+    loading takes twice the simulated time, the withdrawal (no rate) the default time."""
+    steps = lambda rate: [{"type": "compress", "gamma": 0.2},
+                          {"type": "indent", "depth": L, "rate": rate}, {"type": "withdraw"}]
+    r = Runner(_cfg(steps(None)), tmp_path / "probe")
+    v = r._speed()
+    durations = []
+    for name, rate in (("default", None), ("half", 0.5 * v)):
+        Runner(_cfg(steps(rate)), tmp_path / name).run()
+        run = load_run(tmp_path / name)
+        ser, ph = run["series"], run["attrs"]["phases"]
+        t = {p: np.ptp(ser["time"][ser["phase"] == ph.index(p)]) for p in ("load", "unload")}
+        load = ser["phase"] == ph.index("load")
+        t["speed"] = np.polyfit(ser["time"][load], ser["depth"][load, 0], 1)[0]
+        durations.append(t)
+    d, h = durations
+    assert h["speed"] == pytest.approx(0.5 * v, rel=1e-3)      # whole steps per move
+    assert d["speed"] == pytest.approx(v, rel=1e-3)
+    assert h["load"] == pytest.approx(2 * d["load"], rel=0.05)
+    assert h["unload"] == pytest.approx(d["unload"], rel=0.05)
+
+
+_IN, _OUT, _COMP = {"type": "indent", "depth": L}, {"type": "withdraw"}, \
+    {"type": "compress", "gamma": 0.2}
+
+
+@pytest.mark.parametrize("steps, field", [
+    ([_COMP, _IN, _IN], "steps[2]:"),
+    ([_OUT], "steps[0]:"),
+    ([_COMP, _IN, _COMP, _OUT], "steps[3]:"),
+    ([{"type": "solver", "mode": "quasistatic"}, _COMP, {"type": "p2", "I_c": [L], "rate": 1e-3}],
+     "steps[2].rate:"),
+])
+def test_a_protocol_that_cannot_run_is_refused_before_it_starts(steps, field):
+    """The order of indents and withdraws (a compression ends a cycle: it parks the
+    indenter), and a punch speed in quasi-static mode, are checked when the config is
+    validated: a long run does not fail hours in."""
+    from spongemem.errors import InputError
+    with pytest.raises(InputError) as exc:
+        _cfg(steps)
+    assert str(exc.value).startswith(field)
+
+
+def test_an_indent_rate_above_the_solver_limit_is_refused(tmp_path):
+    from spongemem.errors import InputError
+    with pytest.raises(InputError, match=r"steps\[1\]\.rate: at most"):
+        Runner(_cfg([{"type": "compress", "gamma": 0.2},
+                     {"type": "indent", "depth": L, "rate": 10.0}, {"type": "withdraw"}]), tmp_path)

@@ -186,19 +186,30 @@ class Release(_Step):
     type: Literal["release"]
 
 
+_X = Field(None, ge=0, allow_inf_nan=False, description="m: first move the indenter's axis "
+           "here (lifted clear of the sample); needs one indenter")
+_RATE = Field(None, description="m/s: the punch's speed (solver mode 'rate'; default "
+              "inertial_number x l / T_b)")
+
+
 class Indent(_Step):
-    """Lower the indenter to depth ``depth`` (m) below the zero at the current gamma."""
+    """Lower the indenter to depth ``depth`` (m) below the zero at the current gamma; at
+    ``x`` (m) if given, at ``rate`` (m/s) if given."""
 
     type: Literal["indent"]
     depth: Pos
     indenter: str | None = None
+    x: float | None = _X
+    rate: Pos | None = _RATE
 
 
 class Withdraw(_Step):
-    """Raise the indenter back to its start height above the surface and relax."""
+    """Raise the indenter back to its start height above the surface (at ``rate``, m/s, if
+    given) and relax."""
 
     type: Literal["withdraw"]
     indenter: str | None = None
+    rate: Pos | None = _RATE
 
 
 class Hold(_Step):
@@ -240,6 +251,8 @@ class Reset(_Step):
 class _Cycles(_Step):
     I_c: Depths
     indenter: str | None = Field(None, description="default: every indenter at once")
+    x: float | None = _X
+    rate: Pos | None = _RATE
 
     def depths(self) -> list[float]:
         d = self.I_c.values() if isinstance(self.I_c, DepthRange) else list(self.I_c)
@@ -299,18 +312,21 @@ class RunConfig(_Strict):
     def _names(self):
         names = [i.name for i in self.indenters]
         if len(set(names)) != len(names):
-            raise ValueError(f"indenter names must be unique, got {names}")
+            raise InputError("indenters", f"names must be unique, got {names}")
         if not names:
-            raise ValueError("at least one indenter is needed")
+            raise InputError("indenters", "at least one indenter is needed")
 
         def walk(steps, path):
             for k, s in enumerate(steps):
                 if isinstance(s, Repeat):
                     walk(s.steps, f"{path}[{k}].steps")
                 elif getattr(s, "indenter", None) not in (None, *names):
-                    raise ValueError(f"{path}[{k}].indenter: unknown indenter {s.indenter!r}, "
-                                     f"allowed: {names}")
+                    raise InputError(f"{path}[{k}].indenter", f"unknown indenter "
+                                     f"{s.indenter!r}, allowed: {names}")
         walk(self.steps, "steps")
+        # the order of the steps (an indent while a cycle is open, ...), before anything runs
+        from spongemem.protocol.steps import check_ops, expand
+        check_ops(self, expand(self))
         return self
 
 
@@ -329,13 +345,21 @@ def _loc(loc) -> str:
     return out or "config"
 
 
+_BRANCH_MISMATCH = {"list_type", "model_type", "model_attributes_type", "dict_type"}
+
+
 def parse_config(data: dict) -> RunConfig:
     """Validate a config dict; raise :class:`InputError` naming the first bad field."""
     try:
         return RunConfig.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        msg = err["msg"]
+        errs = exc.errors()
+        # of a union's branches (a list of depths or a range), the one the input is shaped for
+        err = next((e for e in errs if e["type"] not in _BRANCH_MISMATCH), errs[0])
+        cause = (err.get("ctx") or {}).get("error")
+        if isinstance(cause, InputError):       # raised with its field by a validator
+            raise InputError(cause.field, cause.message) from None
+        msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
         raise InputError(_loc(err["loc"]), msg) from None
@@ -427,4 +451,31 @@ gamma = 0.6             # plastic state
 [[steps]]
 type = "p2"
 I_c = { start = 5e-4, stop = 1.5e-3, step = 5e-4 }
+# rate = 2e-3           # m/s, the punch's speed in these cycles (solver mode "rate")
+
+# Other steps (uncomment to use):
+# [[steps]]             # one cycle by hand: indent, hold, withdraw
+# type = "indent"
+# depth = 1e-3          # m below the depth zero (first contact with the unindented surface)
+# x = 4e-3              # m, optional: move the indenter's axis here first (a new site)
+# indenter = "indenter" # optional: which indenter (default: every indenter at once)
+# rate = 2e-3           # m/s, optional
+# [[steps]]
+# type = "hold"
+# time = 0.01           # s of dynamics with the bodies held
+# [[steps]]
+# type = "withdraw"     # back to the start height
+# [[steps]]             # P1: release and re-compress before every indentation
+# type = "p1"
+# gamma = 0.6
+# I_c = [5e-4, 1e-3]
+# [[steps]]
+# type = "repeat"
+# times = 3
+# steps = [{ type = "p2", I_c = [1e-3] }, { type = "release" }, { type = "compress", gamma = 0.6 }]
+# [[steps]]
+# type = "friction"     # rod-rod friction from here on (bodies = false keeps plates, floor, punch)
+# mu = 0.0
+# [[steps]]
+# type = "reset"        # start again from the pristine network
 '''

@@ -98,6 +98,8 @@ class Runner:
         self.first_cycle = sum(op.kind == "withdraw" for op in self.ops[:lo])
         for op in self.ops[:lo]:
             self._setting(op)
+        self.T_b = self._bending_period()
+        self._check_ops()
         self.sim = None
         if lo == 0:
             self._new_sim()
@@ -105,16 +107,37 @@ class Runner:
             raise ValueError(f"a span must start at a reset, not at {self.ops[lo].kind}")
 
     # ------------------------------------------------------------------ set-up
+    def _contact(self, mu):
+        c = self.cfg.contact
+        return Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
+                       stiffness=c.stiffness, tangential=c.tangential, damping=c.damping,
+                       rest_fraction=c.rest_fraction)
+
+    def _bending_period(self):
+        """T_b (s), the rods' bending period: the time scale of the rate mode."""
+        probe = Simulation(self.net, gravity=0.0, plates=False, floor=False,
+                           contact=self._contact(self.mu))
+        return probe.inertial_number(1.0)
+
+    # the fastest punch a rate step may ask for: inertial number 0.3, the solver's own limit
+    MAX_INERTIAL = 0.3
+
+    def _check_ops(self):
+        """The steps' positions and speeds against the network, before anything runs."""
+        top = self.MAX_INERTIAL * self.l / self.T_b
+        for op in self.ops:
+            if op.rate is not None and op.rate > top:
+                raise InputError(f"steps[{op.step}].rate", f"at most {top:.3g} m/s on this "
+                                 f"network (inertial number {self.MAX_INERTIAL})")
+            if op.x is not None and op.x > self.net.width:
+                raise InputError(f"steps[{op.step}].x", f"must be in [0, {self.net.width:g}] m")
+
     def _new_sim(self):
         cfg, c = self.cfg, self.cfg.contact
         mu = self.mu
-        contact = Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
-                          stiffness=c.stiffness, tangential=c.tangential, damping=c.damping,
-                          rest_fraction=c.rest_fraction)
+        contact = self._contact(mu)
         pm = c.plate_mu if c.plate_mu is not None else mu
         fm = c.floor_mu if c.floor_mu is not None else mu
-        probe = Simulation(self.net, gravity=0.0, plates=False, floor=False, contact=contact)
-        self.T_b = probe.inertial_number(1.0)
         damping = cfg.solver.damping if cfg.solver.damping is not None else 1.0 / self.T_b
         inds = []
         for i in cfg.indenters:
@@ -237,7 +260,7 @@ class Runner:
                     b.position = g
                 self._relax(sol.rtol)
             else:
-                speed = self._speed(phase)
+                speed = op.rate if op.rate is not None else self._speed()
                 chunk = max(float(np.linalg.norm(g - b.position)) for (b, _), g in zip(targets, goal))
                 steps = max(1, math.ceil(chunk / (speed * s.dt)))
                 for (b, _), g in zip(targets, goal):
@@ -252,7 +275,7 @@ class Runner:
             self._relax(sol.rtol)
         self._record(op.step, cycle, phase)
 
-    def _speed(self, phase):
+    def _speed(self):
         # plates and indenters move at the same speed I_n l / T_b: the material next to a
         # plate then moves as fast as the material under the punch (a faster plate loads the
         # sample through inertia and numerical drag, not through its rods)
@@ -358,28 +381,41 @@ class Runner:
         modes (gravity, the bulge) leave the surface ~1e-2 l short of equilibrium."""
         self._relax(0.1 * self.cfg.solver.rtol)
 
-    def _ensure_zero(self, names):
+    def _ensure_zero(self, names, field=None):
+        """Depth zeros of the indenters ``names`` (CONVENTIONS: first contact with the
+        unindented surface at the current gamma): from the rods as they were when the
+        reference profile was taken, so that an indenter zeroed after dents elsewhere (a
+        moved one, a second one) still measures from the unindented sample. Each starts
+        its clearance above the higher of that and the surface as it is now."""
         if self.reference is None:
             self._settle()
             self.reference = self.profile()
+            self.reference_x = self.sim.x.copy()
         md = self.sim.model
         for n in names:
             if n in self.zero:
                 continue
             ind = self._indenter(n)
-            y0 = first_contact_height(self.sim.x, md.seg, md.seg_r, ind.position[0], ind.shape,
-                                      ind.size)
+            y0, now = (first_contact_height(x, md.seg, md.seg_r, ind.position[0], ind.shape,
+                                            ind.size) for x in (self.reference_x, self.sim.x))
             if not math.isfinite(y0):
-                raise InputError(f"indenters.{n}.x", "the indenter misses the sample")
+                raise InputError(field or f"indenters.{n}.x", "the indenter misses the sample")
             self.zero[n] = y0
-            ind.position = np.array([ind.position[0], y0 + self._clearance(ind)])
+            top = max(y0, now) if math.isfinite(now) else y0
+            ind.position = np.array([ind.position[0], top + self._clearance(ind)])
         self._relax(self.cfg.solver.rtol)
 
     def _clearance(self, ind):
         return 0.25 * self.l
 
     def _indent(self, op, cycle_index):
-        self._ensure_zero(op.names)
+        if op.x is not None:
+            ind = self._indenter(op.names[0])
+            if ind.position[0] != op.x:
+                # lifted clear of the sample, moved, and zeroed again at the new site
+                ind.position = np.array([op.x, max(ind.position[1], self._park_height())])
+                self.zero.pop(ind.name, None)
+        self._ensure_zero(op.names, f"steps[{op.step}].x" if op.x is not None else None)
         cyc = _Cycle(cycle_index, op.protocol, op.names, self.writer.records, op.value,
                      motion=self.mode)
         targets = [(self._indenter(n), np.array([self._indenter(n).position[0],
@@ -487,14 +523,9 @@ class Runner:
             self._compress(op, op.value, "compress")
         elif op.kind == "release":
             self._compress(op, 0.0, "release")
-        elif op.kind == "indent":
-            if open_cycle is not None:
-                raise InputError(f"steps[{op.step}]", "indent while a cycle is open; "
-                                 "withdraw first")
+        elif op.kind == "indent":      # the order of indents and withdraws: steps.check_ops
             open_cycle = self._indent(op, cycle)
         elif op.kind == "withdraw":
-            if open_cycle is None:
-                raise InputError(f"steps[{op.step}]", "withdraw without an indent")
             self._withdraw(op, open_cycle)
             open_cycle = None
             cycle += 1

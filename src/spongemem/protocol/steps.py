@@ -55,6 +55,8 @@ class _Op:
     protocol: str = "indent"
     increment: float | None = None    # solver: quasi-static depth increment (m)
     plate: float | None = None        # solver: quasi-static plate increment (m)
+    x: float | None = None            # indent: move the indenter's axis here first (m)
+    rate: float | None = None         # indent, withdraw: the punch's speed (m/s)
 
 
 def expand(cfg: C.RunConfig) -> list[_Op]:
@@ -73,9 +75,9 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
             elif isinstance(s, C.Release):
                 ops.append(_Op("release", q))
             elif isinstance(s, C.Indent):
-                ops.append(_Op("indent", q, s.depth, names=names(s)))
+                ops.append(_Op("indent", q, s.depth, names=names(s), x=s.x, rate=s.rate))
             elif isinstance(s, C.Withdraw):
-                ops.append(_Op("withdraw", q, names=names(s)))
+                ops.append(_Op("withdraw", q, names=names(s), rate=s.rate))
             elif isinstance(s, C.Hold):
                 ops.append(_Op("hold", q, s.time))
             elif isinstance(s, C.SetFriction):
@@ -85,18 +87,47 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
                                increment=s.depth_increment, plate=s.plate_increment))
             elif isinstance(s, C.Reset):
                 ops.append(_Op("reset", q))
-            elif isinstance(s, C.P2):
+            elif isinstance(s, (C.P1, C.P2)):
+                proto = "P1" if isinstance(s, C.P1) else "P2"
                 for d in s.depths():
-                    ops.append(_Op("indent", q, d, names=names(s), protocol="P2"))
-                    ops.append(_Op("withdraw", q, names=names(s), protocol="P2"))
-            elif isinstance(s, C.P1):
-                for d in s.depths():
-                    ops.append(_Op("release", q))
-                    ops.append(_Op("compress", q, s.gamma))
-                    ops.append(_Op("indent", q, d, names=names(s), protocol="P1"))
-                    ops.append(_Op("withdraw", q, names=names(s), protocol="P1"))
+                    if proto == "P1":
+                        ops.append(_Op("release", q))
+                        ops.append(_Op("compress", q, s.gamma))
+                    ops.append(_Op("indent", q, d, names=names(s), protocol=proto, x=s.x,
+                                   rate=s.rate))
+                    ops.append(_Op("withdraw", q, names=names(s), protocol=proto, rate=s.rate))
             elif isinstance(s, C.Repeat):
                 for _ in range(s.times):
                     walk(s.steps, q)
     walk(cfg.steps, None)
     return ops
+
+
+def check_ops(cfg: C.RunConfig, ops: list[_Op]) -> None:
+    """Reject a protocol that cannot run, before anything runs: an indent while a cycle is
+    open, a withdraw without an indent (a compress, release or reset ends a cycle: it parks
+    the indenters), an ``x`` for several indenters at once, a punch
+    ``rate`` where the bodies move quasi-statically (in jumps, relaxed: no speed). Raises
+    :class:`InputError` naming the step."""
+    mode, open_cycle = cfg.solver.mode, False
+    for op in ops:
+        where = f"steps[{op.step}]"
+        if op.kind == "solver":
+            mode = op.mode
+        elif op.kind == "indent":
+            if open_cycle:
+                raise InputError(where, "indent while a cycle is open; withdraw first")
+            if op.x is not None and len(op.names) > 1:
+                raise InputError(f"{where}.x", f"moves one indenter; name it with "
+                                 f"{where}.indenter (the run has {len(op.names)})")
+            open_cycle = True
+        elif op.kind == "withdraw":
+            if not open_cycle:
+                raise InputError(where, "withdraw without an indent")
+            open_cycle = False
+        elif op.kind in ("compress", "release", "reset"):
+            # a plate move parks the indenters (their zeros go); a reset starts again
+            open_cycle = False
+        if op.rate is not None and mode != "rate":
+            raise InputError(f"{where}.rate", "a punch speed needs solver mode 'rate' "
+                             "(quasi-statically the punch moves in relaxed jumps)")

@@ -24,6 +24,8 @@ from spongemem.data.calibration import RigConfig, load_calibration, parse_rig_co
 from spongemem.errors import InputError, read_toml
 from spongemem.protocol.config import RunConfig, parse_config
 
+MAX_SPEED = 0.1     # the fastest indenter move a rig config may ask for, m/s
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -78,7 +80,8 @@ class Stages(_Strict):
 class MotionConfig(_Strict):
     """Speeds, sampling and the indenter's reference heights (stage coordinates, m)."""
 
-    indent_speed: float = Field(1e-4, gt=0, le=0.1, description="m/s (paper: ~0.1 mm/s)")
+    indent_speed: float = Field(1e-4, gt=0, le=MAX_SPEED, description="m/s (paper: ~0.1 "
+                                "mm/s; a step's ``rate`` replaces it for that move)")
     approach_speed: float | None = Field(None, gt=0, le=0.1, description="m/s while looking "
                                          "for the surface (default indent_speed)")
     plate_speed: float = Field(5e-4, gt=0, le=0.1, description="m/s")
@@ -189,14 +192,13 @@ def _check(cfg: RigRunConfig) -> None:
     if not lo <= cfg.motion.park <= hi:
         raise InputError("motion.park", f"{cfg.motion.park:g} m is outside the indenter "
                          f"stage's travel [{lo:g}, {hi:g}] m")
-    open_cycle = False
+    # the order of indents and withdraws is the protocol's own check (steps.check_ops)
     for op in expand(cfg.protocol):
-        if op.kind == "indent" and open_cycle:
-            raise InputError(f"steps[{op.step}]", "indent while a cycle is open; withdraw first")
-        if op.kind == "withdraw" and not open_cycle:
-            raise InputError(f"steps[{op.step}]", "withdraw without an indent")
-        if op.kind in ("indent", "withdraw", "compress", "release"):
-            open_cycle = op.kind == "indent"      # a plate move parks the indenter first
+        if op.x is not None:
+            raise InputError(f"steps[{op.step}].x", "the rig's indenter has no lateral stage")
+        if op.rate is not None and op.rate > MAX_SPEED:
+            raise InputError(f"steps[{op.step}].rate", f"at most {MAX_SPEED:g} m/s, as "
+                             "motion.indent_speed")
         if op.kind in ("friction", "reset"):
             raise InputError(f"steps[{op.step}]", f"'{op.kind}' cannot be done to a real sample"
                              + ("; use release (the erase)" if op.kind == "reset" else ""))

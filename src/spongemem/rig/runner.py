@@ -266,11 +266,9 @@ class RigRunner:
             if self.z0 is None:
                 self._find_surface()
             self.cycle_protocols.append(op.protocol)
-            self._move("indenter", self.p_of(self.z0 - op.value), m.indent_speed)
-        elif op.kind == "withdraw":
-            if self.z0 is None:
-                raise InputError(f"steps[{op.step}]", "withdraw without an indent")
-            self._move("indenter", self.p_of(self.z0 + m.clearance), m.indent_speed)
+            self._move("indenter", self.p_of(self.z0 - op.value), op.rate or m.indent_speed)
+        elif op.kind == "withdraw":      # after an indent (steps.check_ops)
+            self._move("indenter", self.p_of(self.z0 + m.clearance), op.rate or m.indent_speed)
         elif op.kind == "hold":
             self._rest(max(1, math.ceil(op.value / m.sample_interval)))
         else:                                    # refused by the config already
