@@ -104,3 +104,25 @@ def test_cli_init_writes_a_valid_config(tmp_path):
     r = subprocess.run([sys.executable, "-m", "spongemem.cli", "init", str(p)],
                        capture_output=True, text=True)
     assert r.returncode == 2
+    r = subprocess.run([sys.executable, "-m", "spongemem.cli", "init", "-"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout == p.read_text()
+    r = subprocess.run([sys.executable, "-m", "spongemem.cli", "init",
+                        str(tmp_path / "no" / "such" / "dir" / "x.toml")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.startswith("error: path: cannot write")
+    assert r.stderr.strip().count("\n") == 0
+
+
+def test_cli_out_that_cannot_be_a_run_directory(tmp_path):
+    """--out naming a file, or a directory that cannot be created: one line, exit 2, before
+    anything runs."""
+    p = tmp_path / "ex.toml"
+    subprocess.run([sys.executable, "-m", "spongemem.cli", "init", str(p)], check=True,
+                   capture_output=True)
+    for out, msg in ((p, "exists and is not a directory"), (p / "sub", "cannot create")):
+        r = subprocess.run([sys.executable, "-m", "spongemem.cli", "run", str(p), "--out",
+                            str(out)], capture_output=True, text=True)
+        assert r.returncode == 2, r.stderr
+        assert r.stderr.startswith("error: --out:") and msg in r.stderr
+        assert r.stderr.strip().count("\n") == 0

@@ -5,6 +5,7 @@ Exit codes (CONVENTIONS): 0 success, 2 bad input (one line naming the field, no 
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 import signal
 import sys
@@ -68,10 +69,23 @@ _WORKERS_HELP = ("Processes for the config's branches (the steps from one reset 
                  "an integer >= 1; the run directory is the same as with 1.")
 
 
+def _out_dir(out: Path) -> None:
+    """``--out`` must be (or become) a writable directory: else the one-line error, exit 2."""
+    if out.exists() and not out.is_dir():
+        _fail(f"--out: {out} exists and is not a directory", 2)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        _fail(f"--out: cannot create {out} ({exc.strerror or exc})", 2)
+    if not os.access(out, os.W_OK | os.X_OK):
+        _fail(f"--out: {out} is not writable", 2)
+
+
 def _execute(cfg, out: Path, title: str, workers: int = 1, start=None, wide=None):
     """Run a config with a progress bar, then write plots and report and print the cycles;
     ``wide``: a second config (the demo's wide sample) run into ``out/wide`` beside it, its
     branches and the first's in one pool, ``start`` then (run, branch) pairs."""
+    _out_dir(out)
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -316,14 +330,21 @@ def analyse(data: Path = typer.Argument(..., help="Rig record: plain CSV or a Py
 
 
 @app.command()
-def init(path: Path = typer.Argument(Path("spongemem.toml"), help="Where to write the example."),
+def init(path: Path = typer.Argument(Path("spongemem.toml"), help="Where to write the example "
+                                     "('-': print it)."),
          force: bool = typer.Option(False, help="Overwrite an existing file.")):
     """Write a commented example config."""
     from spongemem.protocol.config import example_config
 
+    if str(path) == "-":
+        typer.echo(example_config(), nl=False)
+        return
     if path.exists() and not force:
         _fail(f"path: {path} exists (use --force to overwrite)", 2)
-    path.write_text(example_config())
+    try:
+        path.write_text(example_config())
+    except OSError as exc:
+        _fail(f"path: cannot write {path} ({exc.strerror or exc})", 2)
     typer.echo(f"wrote {path}")
 
 
