@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from spongemem.errors import InputError
 from spongemem.demo import BRANCH_START, demo_config
 from spongemem.protocol import Runner, parse_config
 from spongemem.protocol.branches import branch_spans, run_branches
@@ -23,12 +24,18 @@ def _cfg(steps):
         "solver": {"inertial_number": 0.1}, "steps": steps})
 
 
-def test_branches_start_at_resets_outside_cycles():
-    ops = expand(_cfg(CYCLE + [{"type": "reset"}, {"type": "indent", "depth": L},
-                               {"type": "reset"}, {"type": "withdraw"}, {"type": "reset"}]))
+def test_branches_start_at_resets():
+    """A branch starts at every reset; a reset inside a cycle (between an indent and its
+    withdraw) is refused by the config, so no branch can start inside one."""
+    ops = expand(_cfg(CYCLE + [{"type": "reset"}, {"type": "compress", "gamma": 0.2},
+                               {"type": "reset"}, {"type": "reset"}]))
     kinds = [op.kind for op in ops]
-    assert branch_spans(ops) == [(0, 3), (3, 7), (7, 8)] and kinds[3] == kinds[7] == "reset"
+    assert branch_spans(ops) == [(0, 3), (3, 5), (5, 6), (6, 7)]
+    assert kinds[3] == kinds[5] == kinds[6] == "reset"
     assert len(branch_spans(expand(demo_config()))) == len(BRANCH_START) == 5
+    with pytest.raises(InputError, match=r"steps\[6\]: withdraw without an indent"):
+        _cfg(CYCLE + [{"type": "reset"}, {"type": "indent", "depth": L}, {"type": "reset"},
+                      {"type": "withdraw"}])
 
 
 def test_parallel_branches_give_the_sequential_run(tmp_path):

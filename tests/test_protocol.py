@@ -84,7 +84,15 @@ def test_snapshots_carry_contact_state_and_tension(tmp_path):
     st = m.cell_data["contact_state"][0]
     assert set(np.unique(st)) <= {0, 1, 2} and (st > 0).any()
     assert np.isfinite(m.cell_data["tension"][0]).all()
-    assert (tmp_path / "snapshots" / "snapshots.pvd").read_text().count("<DataSet") == 2
+    # the collection numbers the snapshots (ParaView's time axis), each file keeps its time
+    from xml.etree import ElementTree
+    from spongemem.results.snapshots import snapshot_time
+    pvd = ElementTree.parse(tmp_path / "snapshots" / "snapshots.pvd").getroot()
+    assert [d.get("timestep") for d in pvd.iter("DataSet")] == ["0", "1"]
+    ser = load_run(tmp_path)["series"]
+    t_max, t_after = (snapshot_time(f) for f in files)
+    load = ser["phase"] == load_run(tmp_path)["attrs"]["phases"].index("load")
+    assert t_max == pytest.approx(ser["time"][load][-1], rel=1e-12) and t_after > t_max
 
 
 def test_held_indentation_relaxes_with_kelvin_voigt(tmp_path):

@@ -46,13 +46,9 @@ BRANCHES = "branches"
 
 
 def branch_spans(ops) -> list[tuple[int, int]]:
-    """Operation ranges [lo, hi) of the branches: a new one at every reset outside a cycle
-    (a reset between an indent and its withdraw stays in the branch of the indent)."""
-    starts, open_cycle = [0], False
-    for q, op in enumerate(ops):
-        if op.kind == "reset" and q > 0 and not open_cycle:
-            starts.append(q)
-        open_cycle = {"indent": True, "withdraw": False}.get(op.kind, open_cycle)
+    """Operation ranges [lo, hi) of the branches: a new one at every reset (a reset cannot
+    fall inside a cycle: :func:`~spongemem.protocol.steps.check_ops`)."""
+    starts = [0] + [q for q, op in enumerate(ops) if op.kind == "reset" and q > 0]
     return list(zip(starts, starts[1:] + [len(ops)]))
 
 
