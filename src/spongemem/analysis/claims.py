@@ -224,7 +224,14 @@ def _fresh(r: _Run):
     return out
 
 
-def _dissipation(r: _Run) -> Claim:
+def dissipation_cycles(run) -> tuple[str, np.ndarray] | None:
+    """The cycles claim 6 fits Delta-epsilon ~ I_c^alpha on, for a loaded run (``load_run``):
+    (what they are, boolean mask over the cycles), or None without enough depths. The
+    figure of fig. 2d draws the same fit."""
+    return _dissipation_cycles(_Run(run))
+
+
+def _dissipation_cycles(r: _Run):
     # the paper's fig. 2d: loops of indentations into the erased, re-compressed sample: P1
     # cycles and the first cycle of every P2 sequence (the same protocol); without three such
     # depths all plastic P2 cycles stand in, whose loops start from the previous dent
@@ -238,9 +245,15 @@ def _dissipation(r: _Run) -> Claim:
             p1 = sel & r.protocol("P1")
             sel = sel & (motion == motion[p1 if p1.any() else sel][0])
         if np.unique(np.round(r.col("I_c")[sel], 9)).size >= depths:
-            break
-    else:
+            return name, sel
+    return None
+
+
+def _dissipation(r: _Run) -> Claim:
+    found = _dissipation_cycles(r)
+    if found is None:
         return Claim(6, "dissipation ~ I_c^alpha", "-", ALPHA_TEXT, "n/a")
+    name, sel = found
     Ic, dE = r.col("I_c")[sel], r.col("dissipated_energy")[sel]
     alpha, err = power_law_exponent(Ic, dE)
     span = float(Ic.max() / Ic.min())

@@ -27,15 +27,29 @@ def _cycle_series(run, c):
 
 
 def _groups(run):
-    """Cycles grouped by (gamma, mu) state, in order."""
+    """Cycles grouped by (gamma, mu) state, protocol and motion, in order: {label: cycles}.
+    A P2 sequence, P1 indentations into the erased sample and a quasi-static punch are
+    different experiments at the same state, and one curve through them would mix them."""
     cyc = run["cycles"]
+    n = len(cyc["index"])
+    proto, motion = (list(cyc.get(k, [""] * n)) for k in ("protocol", "motion"))
     out = {}
-    for c in range(len(cyc["index"])):
+    for c in range(n):
         mu = float(cyc["mu"][c])
-        # measured runs have no known mu (NaN); one shared NaN object keeps them in one group
-        key = (round(float(cyc["gamma"][c]), 3), mu if math.isfinite(mu) else math.nan)
-        out.setdefault(key, []).append(c)
+        mu_txt = f"$\\mu$={mu:g}" if math.isfinite(mu) else ""
+        how = " ".join(str(v) for v in (proto[c], motion[c]) if str(v) and str(v) != "rate")
+        label = " ".join(t for t in (f"$\\gamma$={float(cyc['gamma'][c]):.2f}", mu_txt, how) if t)
+        out.setdefault(label, []).append(c)
     return out
+
+
+def _contiguous(mask):
+    """[lo, hi) index runs where ``mask`` holds."""
+    idx = np.flatnonzero(mask)
+    if not idx.size:
+        return []
+    cuts = np.flatnonzero(np.diff(idx) > 1)
+    return list(zip(idx[np.r_[0, cuts + 1]], idx[np.r_[cuts, idx.size - 1]] + 1))
 
 
 def stress_strain(run):
@@ -43,11 +57,25 @@ def stress_strain(run):
     ser = run["series"]
     ph = run["attrs"]["phases"]
     fig, ax = plt.subplots(figsize=(3.4, 2.6))
-    m = np.isin(ser["phase"], [ph.index("compress"), ph.index("release")])
-    ax.plot(ser["gamma"][m], ser["sigma_plate"][m], ".-", ms=2, lw=0.8, color="k")
+    # each compression and release on its own (a line from one branch's last record to the
+    # next one's first would be no path of the sample): compressions at the rate black,
+    # quasi-static ones blue, releases grey
+    qs = np.zeros(len(ser["phase"]), bool)
+    for _, first, last, quasi in run["attrs"].get("loading_curves", []):
+        qs[int(first):int(last) + 1] = bool(quasi)
+    seen = set()
+    for name in ("compress", "release"):
+        for lo, hi in _contiguous(ser["phase"] == ph.index(name)):
+            kind = name if name == "release" else ("compress, quasi-static" if qs[lo]
+                                                   else "compress")
+            color = {"release": "0.6", "compress": "k"}.get(kind, "C0")
+            ax.plot(ser["gamma"][lo:hi], ser["sigma_plate"][lo:hi], ".-", ms=2, lw=0.8,
+                    color=color, label=None if kind in seen else kind)
+            seen.add(kind)
     gc = run["summary"]["compression"].get("gamma_c")
     if gc is not None:
         ax.axvline(gc, ls="--", color="C3", lw=0.8, label=f"$\\gamma_c$ = {gc:.3f}")
+    if ax.get_legend_handles_labels()[0]:
         ax.legend()
     ax.set_xlabel("strain $\\gamma$")
     ax.set_ylabel("$\\sigma_{plate}$ (Pa)")
@@ -55,22 +83,30 @@ def stress_strain(run):
 
 
 def force_loops(run):
-    """F_ind vs I loops coloured by I_c, one panel per (gamma, mu) state (paper fig. 3a)."""
+    """F_ind vs I loops coloured by I_c, one panel per state, protocol and motion (paper fig.
+    3a), three panels to a row."""
     groups = _groups(run)
     n = max(1, len(groups))
-    fig, axes = plt.subplots(1, n, figsize=(3.0 * n, 2.6), squeeze=False)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.0 * cols, 2.4 * rows), squeeze=False,
+                             layout="constrained")
     cyc = run["cycles"]
     Ic_all = cyc["I_c"] if len(cyc["I_c"]) else np.array([1.0])
     norm = plt.Normalize(0, float(np.nanmax(Ic_all)) * 1e3)
-    for ax, ((g, mu), cs) in zip(axes[0], groups.items()):
+    for ax, (label, cs) in zip(axes.flat, groups.items()):
         for c in cs:
             I, F = _cycle_series(run, c)
             ax.plot(I * 1e3, F * 1e3, lw=0.9, color=plt.cm.viridis(norm(cyc["I_c"][c] * 1e3)))
         ax.axhline(0, color="0.6", lw=0.5)
-        ax.set_title(f"$\\gamma$ = {g:.2f}, $\\mu$ = {mu:g}", fontsize=8)
+        ax.set_title(label, fontsize=8)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
         ax.set_xlabel("I (mm)")
-    axes[0, 0].set_ylabel("$F_{ind}$ (mN)")
-    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes[0].tolist(),
+    for ax in axes[:, 0]:
+        ax.set_ylabel("$F_{ind}$ (mN)")
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes.ravel().tolist(),
                  label="$I_c$ (mm)")
     return fig
 
@@ -79,7 +115,7 @@ def keff_envelopes(run):
     """k_eff vs I with the envelopes Lambda_k and Lambda_r (paper fig. 3b)."""
     groups = _groups(run)
     fig, ax = plt.subplots(figsize=(3.4, 2.6))
-    for q, ((g, mu), cs) in enumerate(groups.items()):
+    for q, (label, cs) in enumerate(groups.items()):
         loops = [_cycle_series(run, c) for c in cs]
         for I, F in loops:
             ax.plot(I * 1e3, k_eff(I, F, 0.05 * np.nanmax(I)), lw=0.5, color=f"C{q}", alpha=0.5)
@@ -87,7 +123,7 @@ def keff_envelopes(run):
         # F/I is noise-dominated over the first sample or two: start at 5 % of the deepest I
         grid = np.linspace(0.05 * Imax, Imax, 200)
         lk, lr = envelopes(loops, grid)
-        ax.plot(grid * 1e3, lk, color=f"C{q}", lw=1.6, label=f"$\\Lambda_k$ $\\gamma$={g:.2f} $\\mu$={mu:g}")
+        ax.plot(grid * 1e3, lk, color=f"C{q}", lw=1.6, label=f"$\\Lambda_k$ {label}")
         ax.plot(grid * 1e3, lr, color=f"C{q}", lw=1.6, ls="--", label="$\\Lambda_r$")
     ax.set_xlabel("I (mm)")
     ax.set_ylabel("$k_{eff}$ (N/m)")
@@ -100,9 +136,8 @@ def residual_depth(run):
     """I_d (force and surface) vs I_c (inset of paper fig. 2c)."""
     cyc = run["cycles"]
     fig, ax = plt.subplots(figsize=(3.4, 2.6))
-    for q, ((g, mu), cs) in enumerate(_groups(run).items()):
+    for q, (lab, cs) in enumerate(_groups(run).items()):
         cs = np.array(cs)
-        lab = f"$\\gamma$={g:.2f} $\\mu$={mu:g}"
         ax.plot(cyc["I_c"][cs] * 1e3, cyc["I_d_surface"][cs] * 1e3, "o-", color=f"C{q}", ms=3,
                 label=lab + " surface")
         ax.plot(cyc["I_c"][cs] * 1e3, cyc["I_d_force"][cs] * 1e3, "s:", color=f"C{q}", ms=3,
@@ -114,19 +149,26 @@ def residual_depth(run):
 
 
 def dissipation(run):
-    """Dissipated energy vs I_c^2 with a power-law fit per state (paper fig. 2d)."""
+    """Dissipated energy vs I_c^2 per state, protocol and motion, with the power law that
+    claim 6 fits (the same cycles: :func:`~spongemem.analysis.claims.dissipation_cycles`;
+    paper fig. 2d)."""
+    from spongemem.analysis.claims import dissipation_cycles, power_law_exponent
+
     cyc = run["cycles"]
     fig, ax = plt.subplots(figsize=(3.4, 2.6))
-    for q, ((g, mu), cs) in enumerate(_groups(run).items()):
+    for q, (lab, cs) in enumerate(_groups(run).items()):
         cs = np.array(cs)
         I2, E = cyc["I_c"][cs] ** 2, cyc["dissipated_energy"][cs]
-        ax.plot(I2 * 1e6, E * 1e9, "o", color=f"C{q}", ms=3, label=f"$\\gamma$={g:.2f} $\\mu$={mu:g}")
-        ok = (E > 0) & (I2 > 0)
-        if ok.sum() >= 2:
-            p = np.polyfit(np.log(I2[ok]), np.log(E[ok]), 1)
-            xs = np.linspace(I2[ok].min(), I2[ok].max(), 50)
-            ax.plot(xs * 1e6, np.exp(np.polyval(p, np.log(xs))) * 1e9, color=f"C{q}", lw=0.8,
-                    label=f"$\\propto (I_c^2)^{{{p[0]:.2f}}}$")
+        ax.plot(I2 * 1e6, E * 1e9, "o", color=f"C{q}", ms=3, label=lab)
+    found = dissipation_cycles(run) if len(cyc["index"]) else None
+    if found is not None:
+        name, sel = found
+        Ic, E = np.asarray(cyc["I_c"])[sel], np.asarray(cyc["dissipated_energy"])[sel]
+        alpha, _ = power_law_exponent(Ic, E)
+        c0 = np.exp(np.mean(np.log(E) - alpha * np.log(Ic)))
+        xs = np.linspace(Ic.min(), Ic.max(), 50)
+        ax.plot(xs ** 2 * 1e6, c0 * xs ** alpha * 1e9, color="k", lw=0.8,
+                label=f"claim 6 ({name}): $\\propto I_c^{{{alpha:.2f}}}$")
     ax.set_xlabel("$I_c^2$ (mm$^2$)")
     ax.set_ylabel("$\\Delta\\epsilon$ (nJ)")
     ax.legend()
@@ -137,7 +179,7 @@ def dent_profiles(run):
     """h/I vs distance from the indenter's edge at maximum depth, with D fits (paper fig. 4c)."""
     cyc, x = run["cycles"], run["x"]
     fig, ax = plt.subplots(figsize=(3.4, 2.6))
-    for q, ((g, mu), cs) in enumerate(_groups(run).items()):
+    for q, (lab, cs) in enumerate(_groups(run).items()):
         for c in cs:
             d, h = dent_profile(x, cyc["reference"][c] - cyc["profile_max"][c], cyc["x"][c],
                                 cyc["half_width"][c])
@@ -148,7 +190,7 @@ def dent_profiles(run):
             if np.isfinite(f["D"]):
                 xs = np.linspace(0, d.max(), 50)
                 ax.plot(xs * 1e3, np.exp(-xs / f["D"]), lw=0.6, color=f"C{q}")
-        ax.plot([], [], color=f"C{q}", label=f"$\\gamma$={g:.2f} $\\mu$={mu:g}")
+        ax.plot([], [], color=f"C{q}", label=lab)
     ax.set_xlabel("x from indenter edge (mm)")
     ax.set_ylabel("h / I")
     ax.legend()
