@@ -161,6 +161,8 @@ def test_report_gives_the_largest_overlap_and_where():
 
 @pytest.mark.parametrize("name", ["demo", "tiny"])
 def test_a_redrawn_demo_report_keeps_its_notes_and_study_tables(tmp_path, name):
+    """A demo's report closes with its short summary and links notes.md beside it, which
+    holds the notes and the studies' tables; another run's report has neither."""
     from typer.testing import CliRunner
 
     from spongemem.cli import app
@@ -170,8 +172,15 @@ def test_a_redrawn_demo_report_keeps_its_notes_and_study_tables(tmp_path, name):
     assert r.exit_code == 0, r.output
     report = (tmp_path / "report.md").read_text()
     demo = name == "demo"
-    assert ("### Why this geometry" in report) == demo
-    assert ("(`python -m spongemem.studies.dissipation_scale`)" in report) == demo
+    assert ("## What the demo is, and where it differs from the paper" in report) == demo
+    assert ("[notes.md](notes.md)" in report) == demo
+    assert "### Why this geometry" not in report
+    notes = tmp_path / "notes.md"
+    assert notes.is_file() == demo
+    if demo:
+        text = notes.read_text()
+        assert "### Why this geometry" in text
+        assert "(`python -m spongemem.studies.dissipation_scale`)" in text
     assert (tmp_path / "plots" / "study_localisation.png").is_file() == demo
 
 

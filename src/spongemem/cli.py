@@ -136,7 +136,7 @@ def _plot(out: Path, con=None, extra: str = ""):
     from rich.table import Table
 
     from spongemem.demo import NAMES, WIDE
-    from spongemem.demo_notes import report_appendix
+    from spongemem.demo_notes import SUMMARY, report_appendix
     from spongemem.plots.figures import plot_run
     from spongemem.results.report import HEADER, _g, cycle_table, write_report
     from spongemem.results.rundir import load_run
@@ -150,15 +150,16 @@ def _plot(out: Path, con=None, extra: str = ""):
         # it decides claim 7 of this one
         wide = load_run(out / WIDE)
         write_report(wide, plot_run(wide))
-    appendix = ""
+    appendix = notes = ""
     if run["attrs"].get("config", {}).get("name") in NAMES:
-        # a demo's report, drawn by `demo` or redrawn by `plot`, keeps its notes and the
-        # studies' tables, and the study figures they link
+        # a demo's report, drawn by `demo` or redrawn by `plot`, closes with its summary;
+        # the notes and the studies' tables go beside it (notes.md), with the study
+        # figures they link
         from spongemem.studies import copy_shipped_figures
 
-        appendix = report_appendix()
+        appendix, notes = SUMMARY, report_appendix()
         copy_shipped_figures(out)
-    rep = write_report(run, figs, extra, appendix, wide)
+    rep = write_report(run, figs, extra, appendix, wide, notes)
     # the console gets the columns that decide the paper's claims, narrow enough for 80
     # columns; report.md has them all
     from rich import box

@@ -1,7 +1,9 @@
-"""The demo report's notes: why the demo uses its geometry, how the bodies move and what it
-changes, the seeds, the claims' evidence (Markdown, the closing section of every demo
-report; :func:`report_appendix`). Numbers marked with a session are from then; the rest
-are from the shipped study tables, which :func:`report_appendix` appends.
+"""The demo report's notes. ``report.md`` closes with :data:`SUMMARY` (what the demo is and
+where the simulation differs from the paper, in a few lines); the evidence, why the demo
+uses its geometry, how the bodies move and what it changes, the seeds, the claims' notes and
+the shipped study tables, goes into the run directory's ``notes.md``
+(:func:`report_appendix`). Numbers marked with a session are from then; the rest are from
+the shipped study tables, which :func:`report_appendix` appends.
 """
 from __future__ import annotations
 
@@ -454,10 +456,36 @@ study costs about 9 minutes
 """
 
 
+SUMMARY = """\
+## What the demo is, and where it differs from the paper
+
+- **Sample.** A 2D honeycomb of 10 x 5 cells with one rod family vertical, l = 0.5 mm,
+  r/l = 0.16 (struts thick enough to touch once buckled), 4 segments per rod, a 2 mm flat
+  punch, gravity on, rod-rod mu = 0.5. Of the four networks tried (the honeycomb in both
+  orientations, Voronoi, re-entrant) it holds the most of the paper's claims over network
+  seeds. Its struts fill 0.37 of the sample, far more than a sponge's, and it densifies from
+  gamma of about 0.5.
+- **Motion.** Cycles at a constant rate (inertial number 0.05); the erase check and a second
+  plastic P2 quasi-statically (each move a jump, relaxed), as the paper's slow indentation:
+  return-point memory (claim 9) shows there.
+- **Claim 7** is measured on the 28 x 8 sample in `wide/` (its own report): the demo's
+  sample leaves too little free surface beside the punch to constrain D.
+- **Where it differs.** Shallow indentations into the freshly compressed plastic sample
+  spring back: this packing answers a punch of about 1 l elastically and yields from about
+  2 l (the paper's sponge dents from the first millimetre). That is what claim 2 meets at its
+  P1 indentation to 1 l, and what lifts the dissipation exponent (claim 6) above 2: over
+  1-3 l it measures the onset of that yield. On a sample four times larger, indented to 6 l,
+  the exponent is 2.24-2.36 (seeds 1-3), in the paper's range. Other network seeds hold
+  other subsets of the claims (the seeds study).
+- The evidence for all of this, the studies' tables and how to rerun them are in
+  [notes.md](notes.md).
+"""
+
+
 def report_appendix() -> str:
-    """The demo report's closing section (Markdown): why this geometry, how the bodies move
-    and what it changes, the seeds, and the shipped tables of the parameter studies."""
+    """The demo's ``notes.md`` (Markdown): why this geometry, how the bodies move and what it
+    changes, the seeds, and the shipped tables of the parameter studies."""
     from spongemem.studies import shipped_tables
 
-    return ("## The demo's geometry, its motion and the parameter studies\n\n" + GEOMETRY_NOTE
-            + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())
+    return ("# Notes on the demo: its geometry, its motion and the parameter studies\n\n"
+            + GEOMETRY_NOTE + "\n\n" + MOTION_NOTE + "\n\n" + shipped_tables())

@@ -112,11 +112,13 @@ def _wide_lines(run, wide) -> list[str]:
     return lines
 
 
-def write_report(run, figures, extra: str = "", appendix: str = "", wide=None) -> Path:
+def write_report(run, figures, extra: str = "", appendix: str = "", wide=None,
+                 notes: str = "") -> Path:
     """Write ``report.md`` into the run directory and return its path; ``extra`` goes under
     the title, ``appendix`` after the figures (Markdown); ``wide``: a loaded run inside this
     one on a sample wide enough to measure D (the demo's ``wide/``), which decides claim 7
-    and gets a section of its own."""
+    and gets a section of its own; ``notes``: the run's long notes, written beside it as
+    ``notes.md`` (the report links them from its appendix)."""
     s = run["summary"]
     lines = [f"# spongemem run: {s['config'].get('name', 'run')}", "",
              f"spongemem {s['version']}. All values SI unless a column says otherwise; "
@@ -188,6 +190,11 @@ def write_report(run, figures, extra: str = "", appendix: str = "", wide=None) -
         lines.append(f"![{p.stem}](plots/{p.name})")
     if appendix:
         lines += ["", appendix]
+    notes_path = Path(run["dir"]) / "notes.md"
+    if notes:
+        notes_path.write_text(notes.rstrip("\n") + "\n")
+    elif notes_path.is_file():
+        notes_path.unlink()         # an earlier report's notes are not this one's
     path = Path(run["dir"]) / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
