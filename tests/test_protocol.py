@@ -50,6 +50,13 @@ def test_two_indenters_write_two_dents(tmp_path):
     # both pressed to I_c = l against their own zero, both pushed back by the sample
     for c in s["cycles"]:
         assert c["I_c"] == pytest.approx(L, rel=1e-9) and c["F_max"] > 0
+    # the console's table of cycles names the indenter of each row
+    from rich.console import Console
+    from spongemem.cli import _plot
+    con = Console(record=True, width=200)
+    _plot(tmp_path, con)
+    rows = [ln.split() for ln in con.export_text().splitlines()]
+    assert [r[2] for r in rows if r[:2] == ["0", "P2"]] == ["a", "b"]
 
 
 def test_hold_settles_to_the_static_force(tmp_path):

@@ -166,9 +166,11 @@ def _plot(out: Path, con=None, extra: str = ""):
 
     from spongemem.analysis.claims import evaluate
     short = {"cycle": "#", "protocol": "prot.", "I_d surface (mm)": "I_d (mm)"}
-    keep = [HEADER.index(h) for h in ("cycle", "protocol", "gamma", "mu", "I_c (mm)",
-                                       "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)",
-                                       "F_max (mN)")]
+    # (several indenters: one row each per cycle, so the table names them)
+    several = len(set(run["cycles"].get("indenter", []))) > 1
+    keep = [HEADER.index(h) for h in ("cycle", "protocol") + ("indenter",) * several
+            + ("gamma", "mu", "I_c (mm)", "I_d surface (mm)", "I_d/I_c", "dE (nJ)", "D (mm)",
+               "F_max (mN)")]
     # no padding: the box's blank separators are the gaps between columns
     t = Table(title=f"cycles ({out})", box=box.SIMPLE_HEAD, padding=(0, 0))
     for q in keep:
