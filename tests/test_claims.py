@@ -313,3 +313,18 @@ def test_claim_2_covers_every_plastic_cycle_up_to_three_rod_lengths():
     # cycle of the same depth keeping 0.05 (against which 0.01 is more than a quarter)
     c3 = _frictionless(run(2 * l))
     assert c3.status == "holds" and "(mu > 0: 0.3)" in c3.measured
+
+
+def test_report_table_gives_an_unresolved_decay_length_as_a_bound():
+    """A D shorter than one profile bin (a fit collapsed onto the punch's edge) is printed as
+    "< bin" in the report's table of cycles, not as a length."""
+    import numpy as np
+    from spongemem.results.report import HEADER, cycle_table
+
+    cyc = {"index": [0, 1], "protocol": ["P2"] * 2, "indenter": ["a"] * 2, "gamma": [0.6] * 2,
+           "mu": [0.5] * 2, "I_c": [1e-3] * 2, "I_d_force": [1e-4] * 2,
+           "I_d_surface": [1e-4] * 2, "dissipated_energy": [1e-6] * 2, "D": [7e-6, 3e-4],
+           "F_max": [1e-3] * 2, "F_min": [0.0] * 2}
+    rows = cycle_table({"cycles": cyc, "x": np.arange(0, 1e-2, 1e-4)})
+    k = HEADER.index("D (mm)")
+    assert [r[k] for r in rows] == ["< 0.100", "0.300"]

@@ -263,6 +263,13 @@ def _dissipation(r: _Run) -> Claim:
                  _status(alpha_in_range(alpha)))
 
 
+def profile_bin(run) -> float:
+    """The width (m) of the surface profile's bins of a loaded run (NaN without a profile):
+    a decay length D under it is not resolved."""
+    x = np.asarray(run.get("x", []), float)
+    return float(np.mean(np.diff(x))) if x.size > 1 else math.nan
+
+
 def power_law_exponent(x, y):
     """Least-squares slope of log y against log x and its standard error (NaN with fewer
     than three points): the exponent of y ~ x^alpha.
@@ -301,8 +308,7 @@ def _localisation(r: _Run, sample: str = "") -> Claim:
                     float(np.min(free / D[s]))))
         fits.append((float(np.mean(Df[s])), float(np.sqrt(np.sum(dDf[s] ** 2)) / s.sum())))
     (De, ee, fe), (Dp, ep, fp) = out
-    x = np.asarray(r.run.get("x", []), float)
-    bin_ = float(np.mean(np.diff(x))) if x.size > 1 else math.nan
+    bin_ = profile_bin(r.run)
     # the difference must exceed its standard error: a fit that does not constrain D (a
     # profile that is not exponential) must not count as a localised dent, nor a plastic
     # decay within one profile bin as shorter than that bin

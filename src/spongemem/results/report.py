@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spongemem.analysis.claims import claims_markdown, evaluate, free_surface
+from spongemem.analysis.claims import claims_markdown, evaluate, free_surface, profile_bin
 from spongemem.analysis.observables import dent_profile
 from spongemem.analysis.surface import surface_sag
 
@@ -24,15 +24,19 @@ def cycle_table(run) -> list[list[str]]:
     """Rows of the cycle table (strings; lengths in mm, forces in mN, energies in nJ)."""
     cyc = run["cycles"]
     motion = cyc.get("motion", [""] * len(cyc["index"]))    # (files before session 18)
+    bin_ = profile_bin(run)
     rows = []
     for c in range(len(cyc["index"])):
         Ic, Ids = float(cyc["I_c"][c]), float(cyc["I_d_surface"][c])
+        D = float(cyc["D"][c])
+        # a decay within one profile bin is not resolved: only the bound means anything
+        D_txt = f"< {_mm(bin_)}" if D < bin_ else _mm(D)
         rows.append([str(int(cyc["index"][c])), str(cyc["protocol"][c]), str(cyc["indenter"][c]),
                      f"{cyc['gamma'][c]:.3f}", f"{cyc['mu'][c]:g}", str(motion[c]) or "-",
                      _mm(Ic),
                      _mm(float(cyc["I_d_force"][c])), _mm(Ids),
                      _g(Ids / Ic if Ic > 0 else None, "{:.3f}"),
-                     _sig(float(cyc["dissipated_energy"][c]) * 1e9), _mm(float(cyc["D"][c])),
+                     _sig(float(cyc["dissipated_energy"][c]) * 1e9), D_txt,
                      _sig(float(cyc["F_max"][c]) * 1e3), _sig(float(cyc["F_min"][c]) * 1e3)])
     return rows
 

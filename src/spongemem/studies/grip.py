@@ -11,10 +11,11 @@ It prints the machine and sizes, one line per point and writes ``grip.md`` (a Ma
 table, SI units) into DIR (default: the shipped ``results/``). Each point: a 10 x 4 honeycomb
 (l = 0.5 mm, r/l = 0.16), compressed to gamma, one cycle with a round indenter of radius R to
 I_c = min(4 R, 3 l); rod-rod, plate and floor mu = 0.5. A point the pass-through guard stops
-says what its records showed before: at gamma = 0.8 this network's rods would fill more than
-the compressed sample (its struts, r/l = 0.16, are far thicker than a foam's), so they
-overlap by up to their radius and cross: that strain lies beyond the 2D network's full
-density, not within the contact model's reach.
+says what its records showed before. The strains are 0.6 and the paper's 0.7: at gamma =
+0.8 (the top of the issue's range) this network's rods would fill 1.3 of the compressed
+sample (its struts, r/l = 0.16, are far thicker than a foam's), so they overlapped by up to
+1.1 r and crossed at every point there (the table before session 23): that strain lies
+beyond the 2D network's full density, not within the contact model's reach.
 """
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ from spongemem.protocol import parse_config, run_config
 from spongemem.studies import run_study
 
 L = 5e-4
+GAMMAS = (0.6, 0.7)
 
 
 def point(gamma, mu_ind, radius, speed, work):
@@ -93,7 +95,9 @@ def _verdict(rows) -> str:
 
 
 def main():
-    grid = list(itertools.product((0.6, 0.8), (0.5, 2.0), (0.75 * L, 1.5 * L), (0.05,)))
+    # gamma 0.6 and the paper's 0.7: at 0.8 this network's rods would fill 1.3 of the
+    # compressed sample (the pass-through guard stopped every point there; module docstring)
+    grid = list(itertools.product(GAMMAS, (0.5, 2.0), (0.75 * L, 1.5 * L), (0.05,)))
     grid += [(0.6, 2.0, 1.5 * L, 0.01)]            # the slower withdrawal at the grippiest point
     run_study(__doc__, "grip", "Frictional grip study",
               f"10 x 4 honeycomb, l = {L} m, r/l = 0.16, {len(grid)} points",
