@@ -95,16 +95,18 @@ change showed:
   on rate-compressed samples (grip study, 10 x 4 network) grip at gamma = 0.6 with R =
   0.375 mm (-0.12 mN with indenter mu = 0.5, -0.32 mN with mu = 2), not at R = 0.75 mm,
   and slightly when withdrawn at I_n = 0.01 (-0.03 mN); earlier realizations of the same
-  grid had it the other way round, so these are single realizations near the threshold.
-  At gamma = 0.8 all four points stop on the pass-through guard (two centrelines within
-  30 % of their contact distance; three of four in session 8, when a junction and a touch
-  of two nodes counted several times and held the packing apart more stiffly). That strain
-  is beyond this network's full density: the rods would fill at least 1.30 of the sample
-  compressed to 0.8 without overlap (r/l = 0.16 struts fill 0.37 of the pristine sample,
-  which rises by only 30 %), so the compression alone drives overlaps to 1.11 r and the
-  plate stress to 2.3 MPa (10 kPa at 0.6) before the punch comes down; the grip study
-  table says so for each point. The demo's plastic state, 0.6, lies below it (largest
-  overlap there 13-16 % of r, under the punch; the report's solver section gives it).
+  grid had it the other way round, so these are single realizations near the threshold. At
+  the paper's gamma = 0.7 three of the four points grip (-2.17 and -1.07 mN with R = 0.375
+  mm, indenter mu 0.5 and 2; -0.12 mN with R = 0.75 mm and mu = 2), the packing about ten
+  times stiffer under the punch (F_max 95-140 mN against 10-13 mN at 0.6). Until session 22
+  the grid's second strain was 0.8, the top of the issue's range, where all four points
+  stopped on the pass-through guard (two centrelines within 30 % of their contact
+  distance). That strain is beyond this network's full density: the rods would fill at
+  least 1.30 of the sample compressed to 0.8 without overlap (r/l = 0.16 struts fill 0.37
+  of the pristine sample, which rises by only 30 %), so the compression alone drove
+  overlaps to 1.11 r and the plate stress to 2.3 MPa (10 kPa at 0.6) before the punch came
+  down. The demo's plastic state, 0.6, lies below it (largest overlap there 13-16 % of r,
+  under the punch; the report's solver section gives it).
 - **Dents and friction.** Quasi-statically I_d/I_c = 0.131, 0.129, 0.157 (P2 to 2, 2.5 and
   3 l; 0.075, 0.170, 0.186 in session 13, 0.129, 0.128, 0.156 in session 12), and 0.017,
   0.035 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:

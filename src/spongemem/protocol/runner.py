@@ -98,7 +98,7 @@ class Runner:
         self.first_cycle = sum(op.kind == "withdraw" for op in self.ops[:lo])
         for op in self.ops[:lo]:
             self._setting(op)
-        self.T_b = self._bending_period()
+        self.T_b = bending_period(self.net)
         self._check_ops()
         self.sim = None
         if lo == 0:
@@ -112,12 +112,6 @@ class Runner:
         return Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
                        stiffness=c.stiffness, tangential=c.tangential, damping=c.damping,
                        rest_fraction=c.rest_fraction)
-
-    def _bending_period(self):
-        """T_b (s), the rods' bending period: the time scale of the rate mode."""
-        probe = Simulation(self.net, gravity=0.0, plates=False, floor=False,
-                           contact=self._contact(self.mu))
-        return probe.inertial_number(1.0)
 
     # the fastest punch a rate step may ask for: inertial number 0.3, the solver's own limit
     MAX_INERTIAL = 0.3
@@ -556,6 +550,12 @@ class Runner:
     def _compression(self):
         obs, self.compression_records = compression_of(self.writer.series(), self.loading_curves)
         return obs
+
+
+def bending_period(net) -> float:
+    """T_b = l^2 sqrt(rho A / EI) (s) of the network's rods: the time scale of the rate mode
+    (:meth:`~spongemem.engine.Simulation.inertial_number` at unit strain rate)."""
+    return Simulation(net, gravity=0.0, plates=False, floor=False).inertial_number(1.0)
 
 
 def solver_attrs(counts: dict, worst: float, records, curves, costs: dict) -> dict:
