@@ -57,6 +57,15 @@ each relaxed to equilibrium), switched by `solver` steps. `python -m spongemem.s
 the same steps both ways on the demo network (table below). What it and the runs behind this
 change showed:
 
+- **Is the compressed sample at rest?** (hold study, table below, session 23.) After the
+  demo's compression to 0.6 and its relaxation, the plates and the punch were held and the
+  sample ran 50 bending periods of damped dynamics. The demo's 10 x 5 sample keeps its
+  plate stress within 3e-5 (seeds 1-3 at the rate) and 4e-6 (quasi-statically): it is at
+  rest, no stress drift. The wide 28 x 8 sample of claim 7 is not: one of its two
+  relaxations stopped at the iteration cap, and over the hold its plate stress falls by 8 %
+  while its underside stands 2.4 mm off the floor. Its plastic D is measured on a packing
+  still creeping under the plates (its plastic cycle's relaxations cap too, see the wide
+  report), which is one more reason to read claim 7's plastic D as an estimate.
 - **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
   2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
   than the initial slope (claim 8 fails there; 7.0x quasi-statically). So the summary's
