@@ -14,12 +14,13 @@ The demo uses a 10 x 5 honeycomb with one rod family vertical (`orientation = "y
 l = 0.5 mm, r/l = 0.16, 4 segments per rod, a 2 mm (4 l) flat punch. It was first chosen
 (sessions 3-7) from single-seed probes with an earlier rod-rod contact rule, on which only
 this honeycomb with thick struts kept dents of more than 0.1 I_c. The networks study
-(`python -m spongemem.studies.networks`, table below, rerun in session 19) repeats the
+(`python -m spongemem.studies.networks`, table below, rerun in session 23) repeats the
 choice with the current engine: the demo's whole protocol (with the quasi-static P2 branch
 since session 19; sessions 16-17 ran it without) on 10 x 5 cells of four networks, network
-seeds 1-3. The demo's honeycomb holds the most claims (17 of 27, as the seeds study did
-before claim 7 moved to the wide sample; 14 of 27 before the quasi-static P2, which added
-claim 9 on all three seeds): it springs back at
+seeds 1-3. The demo's honeycomb holds the most claims (16 of 27 with claim 2 over every
+plastic cycle, since session 23; 17 of 27 before, as the seeds study did before claim 7
+moved to the wide sample; 14 of 27 before the quasi-static P2, which added claim 9 on all
+three seeds; the other networks' counts did not change): it springs back at
 gamma = 0.1 (I_d/I_c <= 0.004) and keeps the largest dents at 0.6 (at least 0.13-0.15 I_c
 on seeds 1 and 3 over its plastic P2 cycles at the rate and quasi-statically; seed 2's last
 quasi-static cycle ends 0.16 I_c above the reference), but it grows 18-33 % taller at 0.6
@@ -216,9 +217,13 @@ change showed:
 The demo config with network seed 1 (the default), 2 and 3, one run each, is the seeds
 study (`python -m spongemem.studies.seeds`, table below: every claim of every run with what
 was measured; the same runs as `spongemem demo --seed N`, wide sample included). Since
-session 22, with claim 7 on the wide sample, claims 1, 7, 8 and 9 hold on all three seeds,
-claims 2, 4 and 5 on two, claims 3 and 6 on one (20 of 27; every other row as in session
-18). In session 18, with the
+session 23, with claim 2 over every plastic cycle to 3 l as the issue states (before, its
+P2 cycles only), claims 1, 7, 8 and 9 hold on all three seeds, claims 4 and 5 on two,
+claims 2, 3 and 6 on one (19 of 27; every other row as in session 22). Claim 2 now fails on
+seed 1 at its P1 indentation to 1 l (0.058 I_c; every P2 cycle keeps 0.13-0.36) and holds
+on seed 3 by a hair there (0.104). In session 22, with claim 7 on the wide sample, claims
+1, 7, 8 and 9 held on all three seeds, claims 2, 4 and 5 on two, claims 3 and 6 on one (20
+of 27; every other row as in session 18). In session 18, with the
 quasi-static P2 branch, claims 1, 8 and 9 held on all three seeds, claims 2, 4 and 5 on two,
 claims 3 and 6 on one, claim 7 on none (17 of 27). The quasi-static P2 decided claim 9 on
 all three (join errors 7, 4, 10 %; the rate P2 beside it 10, 22, 24 %), failed claim 2 on

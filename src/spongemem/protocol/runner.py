@@ -107,12 +107,6 @@ class Runner:
             raise ValueError(f"a span must start at a reset, not at {self.ops[lo].kind}")
 
     # ------------------------------------------------------------------ set-up
-    def _contact(self, mu):
-        c = self.cfg.contact
-        return Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
-                       stiffness=c.stiffness, tangential=c.tangential, damping=c.damping,
-                       rest_fraction=c.rest_fraction)
-
     # the fastest punch a rate step may ask for: inertial number 0.3, the solver's own limit
     MAX_INERTIAL = 0.3
 
@@ -129,7 +123,9 @@ class Runner:
     def _new_sim(self):
         cfg, c = self.cfg, self.cfg.contact
         mu = self.mu
-        contact = self._contact(mu)
+        contact = Contact(mu=mu, mu_k=c.mu_k if c.mu_k is not None and c.mu_k <= mu else None,
+                          stiffness=c.stiffness, tangential=c.tangential, damping=c.damping,
+                          rest_fraction=c.rest_fraction)
         pm = c.plate_mu if c.plate_mu is not None else mu
         fm = c.floor_mu if c.floor_mu is not None else mu
         damping = cfg.solver.damping if cfg.solver.damping is not None else 1.0 / self.T_b
