@@ -69,23 +69,27 @@ _WORKERS_HELP = ("Processes for the config's branches (the steps from one reset 
                  "an integer >= 1; the run directory is the same as with 1.")
 
 
-def _out_dir(out: Path) -> None:
-    """``--out`` must be (or become) a writable directory: else the one-line error, exit 2."""
+def _out_dir(out: Path) -> bool:
+    """``--out`` must be (or become) a writable directory: else the one-line error, exit 2.
+    Returns whether it was created here (a run that fails on its input before writing
+    anything leaves no directory behind)."""
     if out.exists() and not out.is_dir():
         _fail(f"--out: {out} exists and is not a directory", 2)
+    created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         _fail(f"--out: cannot create {out} ({exc.strerror or exc})", 2)
     if not os.access(out, os.W_OK | os.X_OK):
         _fail(f"--out: {out} is not writable", 2)
+    return created
 
 
 def _execute(cfg, out: Path, title: str, workers: int = 1, start=None, wide=None):
     """Run a config with a progress bar, then write plots and report and print the cycles;
     ``wide``: a second config (the demo's wide sample) run into ``out/wide`` beside it, its
     branches and the first's in one pool, ``start`` then (run, branch) pairs."""
-    _out_dir(out)
+    created = _out_dir(out)
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -120,6 +124,8 @@ def _execute(cfg, out: Path, title: str, workers: int = 1, start=None, wide=None
                 raise
             latch.check()
     except InputError as exc:
+        if created and not any(out.iterdir()):
+            out.rmdir()
         _fail(str(exc), 2)
     except (KeyboardInterrupt, PassThroughError) as exc:
         if isinstance(exc, PassThroughError) and not latch.hit:
