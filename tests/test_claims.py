@@ -328,3 +328,29 @@ def test_report_table_gives_an_unresolved_decay_length_as_a_bound():
     rows = cycle_table({"cycles": cyc, "x": np.arange(0, 1e-2, 1e-4)})
     k = HEADER.index("D (mm)")
     assert [r[k] for r in rows] == ["< 0.100", "0.300"]
+
+
+def test_claim_6_gives_the_exponents_of_the_friction_and_viscous_parts():
+    """With recorded energies, claim 6's measured text adds the power laws of the loops'
+    friction and viscous dissipation over the same cycles (which part sets alpha)."""
+    import numpy as np
+    from spongemem.analysis.claims import _dissipation, _Run
+    from spongemem.results.rundir import ENERGIES, PHASES
+
+    mm = 1e-3
+    Ic = np.array([1.0, 2.0, 3.0]) * mm
+    fric, visc = 1e-6 * (Ic / mm) ** 2.5, 1e-7 * (Ic / mm) ** 1.5
+    first, last = np.array([2, 12, 22]), np.array([9, 19, 29])
+    E = np.zeros((30, len(ENERGIES)))
+    for c in range(3):        # the dissipation grows over each cycle's records
+        E[last[c]:, ENERGIES.index("dissipated_friction")] += fric[c]
+        E[last[c]:, ENERGIES.index("dissipated_viscous")] += visc[c]
+    phase = np.full(30, PHASES.index("load"))
+    phase[first - 1] = PHASES.index("compress")
+    cyc = {"index": [0, 1, 2], "gamma": [0.6] * 3, "mu": [0.5] * 3, "I_c": Ic,
+           "dissipated_energy": fric + visc, "protocol": ["P1"] * 3, "motion": ["rate"] * 3,
+           "first_record": first, "last_record": last}
+    c = _dissipation(_Run({"cycles": cyc, "series": {"phase": phase, "energy": E},
+                           "summary": {}}))
+    assert "P1 loops, 3 cycles" in c.measured
+    assert "friction part 2.50, viscous part 1.50" in c.measured

@@ -313,3 +313,26 @@ def test_an_indent_rate_above_the_solver_limit_is_refused(tmp_path):
     with pytest.raises(InputError, match=r"steps\[1\]\.rate: at most"):
         Runner(_cfg([{"type": "compress", "gamma": 0.2},
                      {"type": "indent", "depth": L, "rate": 10.0}, {"type": "withdraw"}]), tmp_path)
+
+
+def test_a_cycles_energy_budget_closes(tmp_path):
+    """cycle_energy: at a constant rate, without the relaxations that end each move, the work
+    of plates and punch over a cycle is the friction and viscous dissipation plus the change
+    of stored energy within 1 % (energy conservation of the explicit steps); with them the
+    relaxations take out energy that no force books (FIRE quenches the velocities): the
+    ``unbooked`` part is positive. The loop area is positive and at most the work."""
+    from spongemem.results.rundir import cycle_energy
+    steps = [{"type": "compress", "gamma": 0.4}, {"type": "indent", "depth": 1.5 * L},
+             {"type": "withdraw"}]
+    budgets = {}
+    for settle in (False, True):
+        Runner(_cfg(steps, solver={"settle": settle}), tmp_path / str(settle)).run()
+        run = load_run(tmp_path / str(settle))
+        e = budgets[settle] = cycle_energy(run, 0)
+        assert e["work"] > 0 and e["friction"] > 0 and e["viscous"] > 0
+        dE = run["cycles"]["dissipated_energy"][0]
+        assert 0 < dE <= 1.03 * e["work"]
+        assert e["unbooked"] == pytest.approx(
+            e["work"] - e["friction"] - e["viscous"] - e["stored"], rel=1e-12)
+    assert abs(budgets[False]["unbooked"]) <= 0.01 * budgets[False]["work"]
+    assert budgets[True]["unbooked"] > 0.01 * budgets[True]["work"]

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import savgol_filter
 
-from spongemem.results.rundir import PHASES, cycle_residual, cycle_series
+from spongemem.results.rundir import PHASES, cycle_energy, cycle_residual, cycle_series
 
 ELASTIC_MAX, PLASTIC_MIN = 0.2, 0.4
 ALPHA_RANGE = (1.6, 2.4)      # claim 6: the range of the exponent round the paper's 2
@@ -257,10 +257,18 @@ def _dissipation(r: _Run) -> Claim:
     Ic, dE = r.col("I_c")[sel], r.col("dissipated_energy")[sel]
     alpha, err = power_law_exponent(Ic, dE)
     span = float(Ic.max() / Ic.min())
+    # the same power law of the loop's friction and viscous parts (simulated runs): which
+    # dissipation sets the exponent
+    parts = [cycle_energy(r.run, c) for c in np.flatnonzero(sel)] if "energy" in r.ser else []
+    split = []
+    for k in ("friction", "viscous"):
+        v = np.array([p[k] for p in parts])
+        if v.size and np.all(np.isfinite(v) & (v > 0)):
+            split.append(f"{k} part {power_law_exponent(Ic, v)[0]:.2f}")
     return Claim(6, "dissipation ~ I_c^alpha",
                  f"alpha = {alpha:.2f} +- {_f(err, '{:.2f}')} ({name}, {sel.sum()} cycles, I_c "
-                 f"over a factor {span:.2g})", f"{ALPHA_TEXT} in the plastic state",
-                 _status(alpha_in_range(alpha)))
+                 f"over a factor {span:.2g})" + (f"; {', '.join(split)}" if split else ""),
+                 f"{ALPHA_TEXT} in the plastic state", _status(alpha_in_range(alpha)))
 
 
 def profile_bin(run) -> float:

@@ -10,6 +10,7 @@ import numpy as np
 from spongemem.analysis.claims import claims_markdown, evaluate, free_surface, profile_bin
 from spongemem.analysis.observables import dent_profile
 from spongemem.analysis.surface import surface_sag
+from spongemem.results.rundir import cycle_energy
 
 
 def _mm(v):
@@ -39,6 +40,31 @@ def cycle_table(run) -> list[list[str]]:
                      _sig(float(cyc["dissipated_energy"][c]) * 1e9), D_txt,
                      _sig(float(cyc["F_max"][c]) * 1e3), _sig(float(cyc["F_min"][c]) * 1e3)])
     return rows
+
+
+def _budget_lines(run) -> list[str]:
+    """The energy budget of each cycle (:func:`~spongemem.results.rundir.cycle_energy`), for
+    runs that record energies."""
+    cyc = run["cycles"]
+    rows = [(c, cycle_energy(run, c)) for c in range(len(cyc["index"]))]
+    if not any(np.isfinite(e["friction"]) for _, e in rows):
+        return []
+    out = ["", "Where each cycle's work went (nJ; over the cycle's records: friction and viscous "
+           "dissipation, viscous including the numerical damping; stored: the change of "
+           "elastic, contact, gravity and kinetic energy, > 0 locked into the dent; the work of "
+           "plates and punch, not booked for quasi-static jumps; unbooked: that work less the "
+           "rest, what the relaxations ending each move took out (FIRE's quenching); dE, the "
+           "loop area, is the punch's part of the work):", "",
+           "| cycle | protocol | motion | I_c (mm) | dE | friction | viscous | stored | work | "
+           "unbooked |", "|---|---|---|---|---|---|---|---|---|---|"]
+    motion = cyc.get("motion", [""] * len(cyc["index"]))
+    for c, e in rows:
+        out.append(f"| {int(cyc['index'][c])} | {cyc['protocol'][c]} | {motion[c] or '-'} | "
+                   f"{_mm(float(cyc['I_c'][c]))} | "
+                   + " | ".join(_sig(v * 1e9) for v in (float(cyc["dissipated_energy"][c]),
+                                                       e["friction"], e["viscous"], e["stored"],
+                                                       e["work"], e["unbooked"])) + " |")
+    return out
 
 
 def _sig(v, n: int = 4) -> str:
@@ -155,6 +181,7 @@ def write_report(run, figures, extra: str = "", appendix: str = "", wide=None,
     lines += ["## Cycles", "", "| " + " | ".join(HEADER) + " |",
               "|" + "---|" * len(HEADER)]
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
+    lines += _budget_lines(run)
     lines += ["", "## The paper's claims (issue 3 numbering; n/a: the run has no such cycles)", "",
               claims_markdown(evaluate(run, wide))]
     if wide is not None:

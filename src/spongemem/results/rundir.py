@@ -269,6 +269,34 @@ def cycle_residual(run, c):
     return np.asarray(res[a:b], float) if res is not None else np.full(b - a, np.nan)
 
 
+STORED = ("kinetic", "stretch", "bend", "contact_normal", "contact_tangential", "gravity")
+
+
+def cycle_energy(run, c) -> dict:
+    """Where the work of cycle ``c`` went, from the recorded energies over its records (J):
+    ``friction`` and ``viscous`` dissipation (viscous: Kelvin-Voigt and the numerical
+    damping), ``stored`` (the change of elastic, contact, gravity and kinetic energy of the
+    sample: what a dent locks in, > 0, or releases, < 0), ``work`` of the bodies on the
+    sample (NaN quasi-statically: jumps do no booked work) and ``unbooked`` = work - friction
+    - viscous - stored, what the relaxations that end each move took out without a force
+    booking it (FIRE quenching the velocities; 0 within the integration error for explicit
+    steps alone). All NaN for a run without energy records (a measurement, a reduced model).
+    The loop area Delta-epsilon is the indenter's share of ``work``."""
+    E = run["series"].get("energy")
+    nan = {k: float("nan") for k in ("friction", "viscous", "stored", "work", "unbooked")}
+    if E is None:
+        return nan
+    a, b = _records(run["cycles"], c)
+    d = np.asarray(E[b - 1], float) - np.asarray(E[a], float)
+    i = {k: ENERGIES.index(k) for k in ENERGIES}
+    out = {"friction": d[i["dissipated_friction"]], "viscous": d[i["dissipated_viscous"]],
+           "stored": float(sum(d[i[k]] for k in STORED)), "work": d[i["work_bodies"]]}
+    if str(run["cycles"].get("motion", [""] * (c + 1))[c]) == "quasistatic":
+        out["work"] = float("nan")
+    out["unbooked"] = out["work"] - out["friction"] - out["viscous"] - out["stored"]
+    return {k: float(v) for k, v in out.items()}
+
+
 def _optional_group(h5, name) -> dict:
     try:
         return read_group(h5, name)
