@@ -122,6 +122,14 @@ change showed:
   0.035 with rod-rod mu = 0 (claim 3 misses 0.03 at 3 l). At the rate:
   0.323, 0.362, 0.322, and 0.007, 0.002. Single runs of this buckled packing scatter by
   about 0.1 I_c (`spongemem sweep ... --seeds N` for statistics).
+- **The excess of claim 6's exponent is frictional** (the report's energy budget, session
+  23). Over the demo's P1 loops (1, 2, 3 l at the rate) the rods', plates' and punch's
+  friction dissipates 392, 1990 and 5505 nJ (I_c^2.40), the viscous part (the numerical
+  damping; the demo's rods have no Kelvin-Voigt time) 170, 635 and 1125 nJ (I_c^1.74), and
+  the dent locks in -34, 383 and 773 nJ of elastic energy, part of the loop area that a
+  release gives back. The damping of the rate mode pulls alpha down, not up. Quasi-statically
+  the same packing's loops release stored energy (-180 nJ at 2 l: the punch unloads the
+  compression's prestress) and friction alone makes them.
 - **Dissipation (claim 6) is fitted on indentations into the erased sample**, as the paper's
   fig. 2c-d (P1): the demo's P1 to 1 and 3 l and its first plastic P2 cycle (2 l, the same
   protocol). A later P2 cycle starts from the previous dent and dissipates less, so P2 loops
