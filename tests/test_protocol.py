@@ -100,6 +100,15 @@ def test_snapshots_carry_contact_state_and_tension(tmp_path):
     t_max, t_after = (snapshot_time(f) for f in files)
     load = ser["phase"] == load_run(tmp_path)["attrs"]["phases"].index("load")
     assert t_max == pytest.approx(ser["time"][load][-1], rel=1e-12) and t_after > t_max
+    # the figure draws the flat punch where it was: its bottom at the deepest record's height,
+    # its width about the cycle's x
+    from spongemem.plots.figures import _punch_outline
+    run = load_run(tmp_path)
+    xs, ys = _punch_outline(run, files[0].name)
+    y_tip = ser["indenter_position"][load][-1, 0, 1]
+    assert np.min(ys) == pytest.approx(y_tip * 1e3, rel=1e-12)
+    assert np.ptp(xs) == pytest.approx(2 * L * 1e3, rel=1e-12)
+    assert np.mean([xs.min(), xs.max()]) == pytest.approx(run["cycles"]["x"][0] * 1e3, rel=1e-12)
 
 
 def test_held_indentation_relaxes_with_kelvin_voigt(tmp_path):
