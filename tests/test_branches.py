@@ -33,7 +33,7 @@ def test_branches_start_at_resets():
     assert branch_spans(ops) == [(0, 3), (3, 5), (5, 6), (6, 7)]
     assert kinds[3] == kinds[5] == kinds[6] == "reset"
     assert len(branch_spans(expand(demo_config()))) == len(BRANCH_START) == 5
-    with pytest.raises(InputError, match=r"steps\[6\]: withdraw without an indent"):
+    with pytest.raises(InputError, match=r"steps\[5\]: reset while a cycle is open"):
         _cfg(CYCLE + [{"type": "reset"}, {"type": "indent", "depth": L}, {"type": "reset"},
                       {"type": "withdraw"}])
 

@@ -102,9 +102,9 @@ def test_snapshots_carry_contact_state_and_tension(tmp_path):
     assert t_max == pytest.approx(ser["time"][load][-1], rel=1e-12) and t_after > t_max
     # the figure draws the flat punch where it was: its bottom at the deepest record's height,
     # its width about the cycle's x
-    from spongemem.plots.figures import _punch_outline
+    from spongemem.plots.figures import _punch_outlines
     run = load_run(tmp_path)
-    xs, ys = _punch_outline(run, files[0].name)
+    (xs, ys), = _punch_outlines(run, files[0].name)
     y_tip = ser["indenter_position"][load][-1, 0, 1]
     assert np.min(ys) == pytest.approx(y_tip * 1e3, rel=1e-12)
     assert np.ptp(xs) == pytest.approx(2 * L * 1e3, rel=1e-12)
@@ -303,7 +303,7 @@ _IN, _OUT, _COMP = {"type": "indent", "depth": L}, {"type": "withdraw"}, \
 @pytest.mark.parametrize("steps, field", [
     ([_COMP, _IN, _IN], "steps[2]:"),
     ([_OUT], "steps[0]:"),
-    ([_COMP, _IN, _COMP, _OUT], "steps[3]:"),
+    ([_COMP, _IN, _COMP, _OUT], "steps[2]: compress while a cycle is open"),
     ([{"type": "solver", "mode": "quasistatic"}, _COMP, {"type": "p2", "I_c": [L], "rate": 1e-3}],
      "steps[2].rate:"),
 ])
@@ -327,7 +327,7 @@ def test_an_indent_rate_above_the_solver_limit_is_refused(tmp_path):
 def test_a_cycles_energy_budget_closes(tmp_path):
     """cycle_energy: at a constant rate, without the relaxations that end each move, the work
     of plates and punch over a cycle is the friction and viscous dissipation plus the change
-    of stored energy within 1 % (energy conservation of the explicit steps); with them the
+    of stored energy within 1e-3 (energy conservation of the explicit steps); with them the
     relaxations take out energy that no force books (FIRE quenches the velocities): the
     ``unbooked`` part is positive. The loop area is positive and at most the work."""
     from spongemem.results.rundir import cycle_energy
@@ -343,5 +343,27 @@ def test_a_cycles_energy_budget_closes(tmp_path):
         assert 0 < dE <= 1.03 * e["work"]
         assert e["unbooked"] == pytest.approx(
             e["work"] - e["friction"] - e["viscous"] - e["stored"], rel=1e-12)
-    assert abs(budgets[False]["unbooked"]) <= 0.01 * budgets[False]["work"]
+    assert abs(budgets[False]["unbooked"]) <= 1e-3 * budgets[False]["work"]
     assert budgets[True]["unbooked"] > 0.01 * budgets[True]["work"]
+
+
+@pytest.mark.parametrize("kind", [{"type": "reset"}, {"type": "release"},
+                                  {"type": "compress", "gamma": 0.3},
+                                  {"type": "friction", "mu": 0.0}])
+def test_a_cycle_cannot_be_broken_off_without_a_withdraw(kind):
+    """A plate move, a reset or a friction change between an indent and its withdraw would
+    park the punch or take a new depth zero and lose the open cycle: refused."""
+    from spongemem.errors import InputError
+    with pytest.raises(InputError) as exc:
+        _cfg([_COMP, _IN, kind, _IN, _OUT])
+    assert str(exc.value) == f"steps[2]: {kind['type']} while a cycle is open; withdraw first"
+
+
+def test_a_refused_rate_leaves_an_earlier_run_directory_as_it_was(tmp_path):
+    """The runner checks the steps against the network before it writes anything."""
+    from spongemem.errors import InputError
+    Runner(_cfg([_COMP]), tmp_path).run()
+    before = (tmp_path / "results.h5").read_bytes()
+    with pytest.raises(InputError):
+        Runner(_cfg([_COMP, {"type": "indent", "depth": L, "rate": 10.0}, _OUT]), tmp_path)
+    assert (tmp_path / "results.h5").read_bytes() == before

@@ -168,15 +168,19 @@ def test_a_redrawn_demo_report_keeps_its_notes_and_study_tables(tmp_path, name):
     from spongemem.cli import app
 
     _two_records(tmp_path, name, (0.1, 0.2))
+    demo = name == "demo"
+    if not demo:      # a user's own notes.md in a run directory is not the report's to drop
+        (tmp_path / "notes.md").write_text("my notes\n")
     r = CliRunner().invoke(app, ["plot", str(tmp_path)])
     assert r.exit_code == 0, r.output
     report = (tmp_path / "report.md").read_text()
-    demo = name == "demo"
     assert ("## What the demo is, and where it differs from the paper" in report) == demo
     assert ("[notes.md](notes.md)" in report) == demo
     assert "### Why this geometry" not in report
     notes = tmp_path / "notes.md"
-    assert notes.is_file() == demo
+    assert notes.is_file()
+    if not demo:
+        assert notes.read_text() == "my notes\n"
     if demo:
         text = notes.read_text()
         assert "### Why this geometry" in text

@@ -197,37 +197,41 @@ def dent_profiles(run):
     return fig
 
 
-def _punch_outline(run, label):
-    """The outline (mm) of the indenter of a cycle snapshot (``NNNN_cycleK_max.vtu`` or
-    ``..._after.vtu``) where it was when the snapshot was taken (the cycle's last loading
-    record, or its last record), or None."""
+def _punch_outlines(run, label):
+    """The outlines (mm) of the indenters of a cycle snapshot (``NNNN_cycleK_max.vtu`` or
+    ``..._after.vtu``) where they were when the snapshot was taken (the cycle's last loading
+    record, or its last record): a list of (x, y) arrays, empty where unknown."""
     import re
     m = re.search(r"cycle(\d+)_(max|after)", label)
-    cyc = run["cycles"]
-    if m is None or "indenter_position" not in run["series"]:
-        return None
-    rows = np.flatnonzero(np.asarray(cyc["index"]) == int(m.group(1)))
-    if not rows.size:
-        return None
-    c = int(rows[0])
-    first, last = int(cyc["first_record"][c]), int(cyc["last_record"][c])
-    if m.group(2) == "max":
-        load = np.flatnonzero(np.asarray(run["series"]["phase"][first:last + 1])
-                              == run["attrs"]["phases"].index("load"))
-        last = first + int(load[-1]) if load.size else last
-    inds = run["summary"]["config"]["indenters"]
-    k = [i["name"] for i in inds].index(cyc["indenter"][c])
-    x, y = run["series"]["indenter_position"][last, k]
-    spec = inds[k]
-    if spec.get("shape", "round") == "flat":
-        w = spec.get("width") or 2 * run["summary"]["config"]["network"]["l"]
-        xs = np.array([-0.5, -0.5, 0.5, 0.5]) * w + x
-        ys = np.array([y + 2 * w, y, y, y + 2 * w])
-    else:
-        R = 0.5 * (spec.get("diameter") or 2 * run["summary"]["config"]["network"]["l"])
-        t = np.linspace(0, 2 * np.pi, 100)
-        xs, ys = x + R * np.sin(t), y + R - R * np.cos(t)
-    return xs * 1e3, ys * 1e3
+    cyc, ser = run["cycles"], run["series"]
+    if m is None or "indenter_position" not in ser:
+        return []
+    cfg = run["summary"]["config"]
+    inds = cfg["indenters"]
+    out, l_mean = [], None
+    for c in np.flatnonzero(np.asarray(cyc["index"]) == int(m.group(1))):
+        first, last = int(cyc["first_record"][c]), int(cyc["last_record"][c])
+        if m.group(2) == "max":
+            load = np.flatnonzero(np.asarray(ser["phase"][first:last + 1])
+                                  == run["attrs"]["phases"].index("load"))
+            last = first + int(load[-1]) if load.size else last
+        k = [i["name"] for i in inds].index(cyc["indenter"][c])
+        x, y = ser["indenter_position"][last, k]
+        spec = inds[k]
+        if spec.get("shape", "round") == "flat":
+            w = 2.0 * float(cyc["half_width"][c])      # the flat footprint is the width
+            xs = np.array([-0.5, -0.5, 0.5, 0.5]) * w + x
+            ys = np.array([y + 2 * w, y, y, y + 2 * w])
+        else:
+            if spec.get("diameter") is None and l_mean is None:
+                # the runner's default: two mean rod lengths
+                from spongemem.protocol import build_network, parse_config
+                l_mean = float(np.mean(build_network(parse_config(cfg)).rod_lengths()))
+            R = 0.5 * (spec.get("diameter") or 2.0 * l_mean)
+            t = np.linspace(0, 2 * np.pi, 100)
+            xs, ys = x + R * np.sin(t), y + R - R * np.cos(t)
+        out.append((xs * 1e3, ys * 1e3))
+    return out
 
 
 def snapshot(run, label):
@@ -243,11 +247,11 @@ def snapshot(run, label):
     colors = np.array(["0.55", "C0", "C3"])[np.clip(st, 0, 2)]
     ax.add_collection(LineCollection(xy[seg], colors=colors, linewidths=0.8))
     ax.autoscale()
-    punch = _punch_outline(run, label)
-    if punch is not None:
-        lim = ax.get_ylim()
+    lim = ax.get_ylim()
+    for punch in _punch_outlines(run, label):
         ax.fill(*punch, color="0.2", alpha=0.35, lw=0.8, ec="k")
-        ax.set_ylim(lim[0], max(lim[1], float(np.min(punch[1])) + 1.0))
+        lim = (lim[0], max(lim[1], float(np.min(punch[1])) + 1.0))
+    ax.set_ylim(*lim)
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")

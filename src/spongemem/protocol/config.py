@@ -18,7 +18,8 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
+                      model_validator)
 
 from spongemem.errors import InputError, read_toml
 
@@ -259,6 +260,13 @@ class _Cycles(_Step):
         if not d:
             raise ValueError("I_c is empty")
         return d
+
+    @field_validator("I_c")
+    @classmethod
+    def _some(cls, v):
+        if not (v.values() if isinstance(v, DepthRange) else list(v)):
+            raise ValueError("is empty")
+        return v
 
 
 class P2(_Cycles):

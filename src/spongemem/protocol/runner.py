@@ -45,6 +45,7 @@ class _Cycle:
     depth: float = 0.0
     profile_max: np.ndarray = field(default=None)
     motion: str = "rate"
+    start: dict = field(default_factory=dict)     # indenter name -> start height (m)
 
 
 def run_writer(cfg: C.RunConfig, net, out) -> RunWriter:
@@ -76,6 +77,10 @@ class Runner:
         self.depth_increment = cfg.solver.depth_increment
         self.plate_increment = cfg.solver.plate_increment
         self.ops = expand(cfg)
+        # the steps against the network before anything is written (an earlier run in
+        # ``out`` stays as it was)
+        self.T_b = bending_period(self.net)
+        self._check_ops()
         # span: run only operations lo..hi-1, a branch that starts at a reset (see
         # spongemem.protocol.branches); the settings the earlier operations leave are replayed
         self.span = span or (0, len(self.ops))
@@ -98,8 +103,6 @@ class Runner:
         self.first_cycle = sum(op.kind == "withdraw" for op in self.ops[:lo])
         for op in self.ops[:lo]:
             self._setting(op)
-        self.T_b = bending_period(self.net)
-        self._check_ops()
         self.sim = None
         if lo == 0:
             self._new_sim()
@@ -407,7 +410,8 @@ class Runner:
                 self.zero.pop(ind.name, None)
         self._ensure_zero(op.names, f"steps[{op.step}].x" if op.x is not None else None)
         cyc = _Cycle(cycle_index, op.protocol, op.names, self.writer.records, op.value,
-                     motion=self.mode)
+                     motion=self.mode,
+                     start={n: float(self._indenter(n).position[1]) for n in op.names})
         targets = [(self._indenter(n), np.array([self._indenter(n).position[0],
                                                  self.zero[n] - op.value])) for n in op.names]
         self._move(targets, op, cycle_index, "load", self.l / self.cfg.output.samples_per_rod)
@@ -416,8 +420,9 @@ class Runner:
         return cyc
 
     def _withdraw(self, op, cyc):
-        targets = [(self._indenter(n), np.array([self._indenter(n).position[0],
-                                                 self.zero[n] + self._clearance(self._indenter(n))]))
+        # back to the start height (CONVENTIONS), the clearance above the zero unless the
+        # surface stood higher there when the cycle began
+        targets = [(self._indenter(n), np.array([self._indenter(n).position[0], cyc.start[n]]))
                    for n in cyc.names]
         self._move(targets, op, cyc.index, "unload", self.l / self.cfg.output.samples_per_rod)
         self._settle()

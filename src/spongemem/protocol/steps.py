@@ -105,8 +105,8 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
 
 def check_ops(cfg: C.RunConfig, ops: list[_Op]) -> None:
     """Reject a protocol that cannot run, before anything runs: an indent while a cycle is
-    open, a withdraw without an indent (a compress, release or reset ends a cycle: it parks
-    the indenters), an ``x`` for several indenters at once, a punch
+    open, a withdraw without an indent, a compress, release, reset or friction change inside
+    a cycle (it would park the indenters or take a new depth zero and lose the cycle), an ``x`` for several indenters at once, a punch
     ``rate`` where the bodies move quasi-statically (in jumps, relaxed: no speed). Raises
     :class:`InputError` naming the step."""
     mode, open_cycle = cfg.solver.mode, False
@@ -125,9 +125,10 @@ def check_ops(cfg: C.RunConfig, ops: list[_Op]) -> None:
             if not open_cycle:
                 raise InputError(where, "withdraw without an indent")
             open_cycle = False
-        elif op.kind in ("compress", "release", "reset"):
-            # a plate move parks the indenters (their zeros go); a reset starts again
-            open_cycle = False
+        elif op.kind in ("compress", "release", "reset", "friction") and open_cycle:
+            # a plate move parks the indenters, a reset starts again, a friction change
+            # takes a new depth zero: the open cycle would be lost
+            raise InputError(where, f"{op.kind} while a cycle is open; withdraw first")
         if op.rate is not None and mode != "rate":
             raise InputError(f"{where}.rate", "a punch speed needs solver mode 'rate' "
                              "(quasi-statically the punch moves in relaxed jumps)")

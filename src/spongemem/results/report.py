@@ -142,6 +142,9 @@ def _wide_lines(run, wide) -> list[str]:
     return lines
 
 
+NOTES_MARK = "<!-- written by spongemem with report.md; redrawn with it -->"
+
+
 def write_report(run, figures, extra: str = "", appendix: str = "", wide=None,
                  notes: str = "") -> Path:
     """Write ``report.md`` into the run directory and return its path; ``extra`` goes under
@@ -223,9 +226,9 @@ def write_report(run, figures, extra: str = "", appendix: str = "", wide=None,
         lines += ["", appendix]
     notes_path = Path(run["dir"]) / "notes.md"
     if notes:
-        notes_path.write_text(notes.rstrip("\n") + "\n")
-    elif notes_path.is_file():
-        notes_path.unlink()         # an earlier report's notes are not this one's
+        notes_path.write_text(NOTES_MARK + "\n" + notes.rstrip("\n") + "\n")
+    elif notes_path.is_file() and notes_path.read_text().startswith(NOTES_MARK):
+        notes_path.unlink()         # an earlier report's notes are not this one's (a user's stay)
     path = Path(run["dir"]) / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

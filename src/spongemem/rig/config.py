@@ -199,9 +199,10 @@ def _check(cfg: RigRunConfig) -> None:
         if op.rate is not None and op.rate > MAX_SPEED:
             raise InputError(f"steps[{op.step}].rate", f"at most {MAX_SPEED:g} m/s, as "
                              "motion.indent_speed")
-        if op.kind in ("friction", "reset"):
+        if op.kind in ("friction", "reset", "solver"):
             raise InputError(f"steps[{op.step}]", f"'{op.kind}' cannot be done to a real sample"
-                             + ("; use release (the erase)" if op.kind == "reset" else ""))
+                             + {"reset": "; use release (the erase)",
+                                "solver": "; the rig's speeds are in [motion]"}.get(op.kind, ""))
         if op.kind == "indent" and op.value > cfg.limits.depth:
             raise InputError(f"steps[{op.step}]", f"depth {op.value:g} m exceeds limits.depth "
                              f"= {cfg.limits.depth:g} m")
