@@ -66,7 +66,10 @@ change showed:
   relaxations stopped at the iteration cap, and over the hold its plate stress falls by 8 %
   while its underside stands 2.4 mm off the floor. Its plastic D is measured on a packing
   still creeping under the plates (its plastic cycle's relaxations cap too, see the wide
-  report), which is one more reason to read claim 7's plastic D as an estimate.
+  report), which is one more reason to read claim 7's plastic D as an estimate. More
+  iterations do not help: with max_iter = 40 000 instead of 10 000 the same run is bit for
+  bit the same (the relaxation that ends unconverged, at 0.11 EI/l^2, stops on its own before
+  either cap), so the creep is the packing's, not a cut-short relaxation.
 - **At a constant rate the compression carries drag.** Initial modulus 5.2e4 Pa against
   2.7e4 Pa quasi-statically, gamma_c 0.059 against 0.164, and a plateau only 4.6x flatter
   than the initial slope (claim 8 fails there; 7.0x quasi-statically). So the summary's
