@@ -502,8 +502,13 @@ SUMMARY = """\
   2 l (the paper's sponge dents from the first millimetre). That is what claim 2 meets at its
   P1 indentation to 1 l, and what lifts the dissipation exponent (claim 6) above 2: over
   1-3 l it measures the onset of that yield. On a sample four times larger, indented to 6 l,
-  the exponent is 2.24-2.36 (seeds 1-3), in the paper's range. Other network seeds hold
-  other subsets of the claims (the seeds study).
+  the exponent is 2.24-2.36 (seeds 1-3), in the paper's range. The excess is frictional:
+  the friction part of the loops grows as I_c^2.40, the viscous part (numerical damping) as
+  I_c^1.74 (the energy budget above). Other network seeds hold other subsets of the claims
+  (the seeds study).
+- **At rest?** Held for 50 bending periods after its compression, the demo's sample keeps
+  its plate stress within 3e-5 (hold study); the wide sample of claim 7 loses 8 %: it is
+  still creeping when its D is measured.
 - The evidence for all of this, the studies' tables and how to rerun them are in
   [notes.md](notes.md).
 """
