@@ -367,3 +367,18 @@ def test_a_refused_rate_leaves_an_earlier_run_directory_as_it_was(tmp_path):
     with pytest.raises(InputError):
         Runner(_cfg([_COMP, {"type": "indent", "depth": L, "rate": 10.0}, _OUT]), tmp_path)
     assert (tmp_path / "results.h5").read_bytes() == before
+
+
+def test_the_readme_first_script_runs_as_printed(tmp_path, monkeypatch, capsys):
+    """The README's first script (a honeycomb, plastic strain, P2), run as printed: three
+    cycles at its depths, each dissipating, the deepest keeping a dent."""
+    from pathlib import Path
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    block = readme.split("## A first script")[1].split("```python")[1].split("```")[0]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(block, "README.md", "exec"), {})
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [ln.split()[2] for ln in lines] == ["0.50", "1.00", "1.50"]
+    s = load_run(tmp_path / "my-run")["summary"]
+    assert all(c["dissipated_energy"] > 0 for c in s["cycles"])
+    assert s["cycles"][-1]["I_d_surface"] > 0.05 * s["cycles"][-1]["I_c"]
