@@ -147,6 +147,37 @@ def fit_decay(x, h, I: float | None = None) -> dict:
     return {"D": D, "D_err": dD, "A": A, "rms": rms}
 
 
+def dent_observables(centres, reference, at_max, after, xc: float, half_width: float,
+                     I_c: float) -> dict:
+    """The surface observables of one indentation from profiles h(x) (m) on bins at
+    ``centres`` (m): the unindented ``reference``, the surface ``at_max`` depth and ``after``
+    the withdrawal; the indenter at ``xc`` (m) with footprint half-width ``half_width`` (m)
+    at its deepest, I_c (m).
+
+    Returns ``I_d_surface`` (m: the mean depth of the surface below the reference over the
+    footprint after withdrawal, at least the bin under the axis; < 0 above it), the decay
+    length of the dent at maximum depth in the paper's form h = I_c exp(-x/D), ``D`` and
+    ``D_err`` (m), and with a free amplitude, ``D_free``, ``D_free_err`` and ``A_free`` (m).
+
+    Examples
+    --------
+    >>> x = np.linspace(-5e-3, 5e-3, 101)
+    >>> ref = np.zeros_like(x)
+    >>> at_max = -1e-3 * np.exp(-np.clip(np.abs(x) - 1e-3, 0, None) / 5e-4)
+    >>> ob = dent_observables(x, ref, at_max, 0.2 * at_max, 0.0, 1e-3, 1e-3)
+    >>> round(ob["I_d_surface"] * 1e3, 6), round(ob["D"] * 1e3, 4)
+    (0.2, 0.5)
+    """
+    c = np.asarray(centres, float)
+    ref = np.asarray(reference, float)
+    foot = np.abs(c - xc) <= max(half_width, 0.5 * (c[1] - c[0]))
+    I_d = float(np.nanmean(ref[foot] - np.asarray(after, float)[foot]))
+    x, h = dent_profile(c, ref - np.asarray(at_max, float), xc, half_width)
+    paper, free = fit_decay(x, h, I=I_c), fit_decay(x, h)
+    return {"I_d_surface": I_d, "D": paper["D"], "D_err": paper["D_err"], "D_free": free["D"],
+            "D_free_err": free["D_err"], "A_free": free["A"]}
+
+
 def compression_observables(gamma, sigma) -> dict:
     """gamma_c, plateau stress (Pa) and densification onset of a loading curve sigma(gamma).
 

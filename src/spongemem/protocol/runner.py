@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from spongemem.analysis.observables import (compression_observables, cycle_observables,
-                                            dent_profile, fit_decay)
+                                            dent_observables)
 from spongemem.analysis.surface import (first_contact_height, floor_gap, footprint_half_width,
                                         surface_profile)
 from spongemem.engine import Contact, Floor, Indenter, Plate, Simulation
@@ -437,19 +437,14 @@ class Runner:
             ind = self._indenter(n)
             ob = cycle_observables(depth[:, k], force[:, k])
             hw = footprint_half_width(ind.shape, ind.size, ob["I_c"])
-            foot = np.abs(self.bins - ind.position[0]) <= max(hw, 0.5 * (self.bins[1] - self.bins[0]))
-            I_d_s = float(np.nanmean(self.reference[foot] - after[foot]))
-            x, h = dent_profile(self.bins, self.reference - cyc.profile_max, ind.position[0], hw)
-            paper, free = fit_decay(x, h, I=ob["I_c"]), fit_decay(x, h)
+            dent = dent_observables(self.bins, self.reference, cyc.profile_max, after,
+                                    float(ind.position[0]), hw, ob["I_c"])
             self.sites.append((float(ind.position[0]), hw))
             self.writer.cycle({
                 "index": cyc.index, "protocol": cyc.protocol, "indenter": n,
                 "gamma": self.sim.gamma, "mu": self.mu,
-                "motion": cyc.motion if cyc.motion == self.mode else "mixed", **ob,
-                "I_d_surface": I_d_s,
-                "D": paper["D"], "D_err": paper["D_err"], "D_free": free["D"],
-                "D_free_err": free["D_err"], "A_free": free["A"], "x": float(ind.position[0]),
-                "half_width": hw,
+                "motion": cyc.motion if cyc.motion == self.mode else "mixed", **ob, **dent,
+                "x": float(ind.position[0]), "half_width": hw,
                 "first_record": cyc.first, "last_record": last - 1,
                 "profile_max": cyc.profile_max, "profile_after": after,
                 "reference": self.reference})
