@@ -165,12 +165,14 @@ def _plot(out: Path, con=None, extra: str = ""):
 
         appendix, notes = SUMMARY, report_appendix()
         copy_shipped_figures(out)
-    rep = write_report(run, figs, extra, appendix, wide, notes)
+    from spongemem.analysis.claims import evaluate
+
+    claims = evaluate(run, wide)
+    rep = write_report(run, figs, extra, appendix, wide, notes, claims)
     # the console gets the columns that decide the paper's claims, narrow enough for 80
     # columns; report.md has them all
     from rich import box
 
-    from spongemem.analysis.claims import evaluate
     short = {"cycle": "#", "protocol": "prot.", "I_d surface (mm)": "I_d (mm)"}
     # (several indenters: one row each per cycle, so the table names them)
     several = len(set(run["cycles"].get("indenter", []))) > 1
@@ -195,7 +197,7 @@ def _plot(out: Path, con=None, extra: str = ""):
             f"gamma = {g:.2f}: D = {_g(D * 1e3, '{:.3f}')} +- {_g(e * 1e3, '{:.3f}')} mm"
             for g, D, e in zip(wc["gamma"], wc["D"], wc["D_err"])))
     by = {}
-    for c in evaluate(run, wide):
+    for c in claims:
         by.setdefault(c.status, []).append(str(c.number))
     con.print("paper's claims: " + "; ".join(f"{k} {', '.join(v)}" for k, v in by.items()
                                              if v) + " (report: the evidence)")

@@ -58,8 +58,7 @@ class _Run:
         self.n = len(self.cyc.get("index", []))
         cfg = run["summary"].get("config", {})
         self.l = float((cfg.get("network") or {}).get("l") or math.nan)
-        x = np.asarray(run.get("x", []), float)
-        self.L0 = float(x[0] + x[-1]) if x.size > 1 else math.nan
+        self.L0 = pristine_width(run)
 
     def col(self, k):
         return np.asarray(self.cyc[k], float) if self.n else np.zeros(0)
@@ -276,6 +275,13 @@ def profile_bin(run) -> float:
     a decay length D under it is not resolved."""
     x = np.asarray(run.get("x", []), float)
     return float(np.mean(np.diff(x))) if x.size > 1 else math.nan
+
+
+def pristine_width(run) -> float:
+    """The uncompressed sample width L0 (m) of a loaded run, from its profile bins (their
+    centres span it symmetrically; NaN without a profile)."""
+    x = np.asarray(run.get("x", []), float)
+    return float(x[0] + x[-1]) if x.size > 1 else math.nan
 
 
 def power_law_exponent(x, y):

@@ -223,11 +223,12 @@ def _punch_outlines(run, label):
             xs = np.array([-0.5, -0.5, 0.5, 0.5]) * w + x
             ys = np.array([y + 2 * w, y, y, y + 2 * w])
         else:
+            from spongemem.protocol.steps import indenter_size
             if spec.get("diameter") is None and l_mean is None:
-                # the runner's default: two mean rod lengths
+                # the default size is set by the network's mean rod length
                 from spongemem.protocol import build_network, parse_config
                 l_mean = float(np.mean(build_network(parse_config(cfg)).rod_lengths()))
-            R = 0.5 * (spec.get("diameter") or 2.0 * l_mean)
+            R = 0.5 * indenter_size("round", spec.get("diameter"), None, l_mean or 0.0)
             t = np.linspace(0, 2 * np.pi, 100)
             xs, ys = x + R * np.sin(t), y + R - R * np.cos(t)
         out.append((xs * 1e3, ys * 1e3))

@@ -31,7 +31,8 @@ from spongemem.analysis.surface import (first_contact_height, floor_gap, footpri
 from spongemem.engine import Contact, Floor, Indenter, Plate, Simulation
 from spongemem.errors import InputError
 from spongemem.protocol import config as C
-from spongemem.protocol.steps import build_network, expand  # noqa: F401 (re-exported)
+from spongemem.protocol.steps import (build_network, expand,  # noqa: F401 (re-exported)
+                                      indenter_size)
 from spongemem.results.rundir import ENERGIES, PACKING_BANDS, PHASES, RunWriter
 from spongemem.results.snapshots import SnapshotWriter, segment_state, segment_tension
 
@@ -134,8 +135,7 @@ class Runner:
         damping = cfg.solver.damping if cfg.solver.damping is not None else 1.0 / self.T_b
         inds = []
         for i in cfg.indenters:
-            size = i.diameter if i.shape == "round" else i.width
-            size = size if size is not None else 2.0 * self.l
+            size = indenter_size(i.shape, i.diameter, i.width, self.l)
             x = i.x if i.x is not None else 0.5 * self.net.width
             if x > self.net.width:
                 raise InputError(f"indenters.{i.name}.x", f"must be in [0, {self.net.width:g}] m")

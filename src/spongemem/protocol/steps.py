@@ -44,6 +44,13 @@ def _build(cfg: C.RunConfig):
                    material=mat)
 
 
+def indenter_size(shape: str, diameter: float | None, width: float | None, l: float) -> float:
+    """An indenter's size (m): its ``diameter`` (round) or ``width`` (flat), by default two
+    rod lengths ``l`` (the network's mean, m)."""
+    size = diameter if shape == "round" else width
+    return float(size) if size is not None else 2.0 * l
+
+
 @dataclass
 class _Op:
     kind: str                 # compress, release, indent, withdraw, hold, friction, solver, reset
@@ -106,9 +113,10 @@ def expand(cfg: C.RunConfig) -> list[_Op]:
 def check_ops(cfg: C.RunConfig, ops: list[_Op]) -> None:
     """Reject a protocol that cannot run, before anything runs: an indent while a cycle is
     open, a withdraw without an indent, a compress, release, reset or friction change inside
-    a cycle (it would park the indenters or take a new depth zero and lose the cycle), an ``x`` for several indenters at once, a punch
-    ``rate`` where the bodies move quasi-statically (in jumps, relaxed: no speed). Raises
-    :class:`InputError` naming the step."""
+    a cycle (it would park the indenters or take a new depth zero and lose the cycle), an
+    ``x`` for several indenters at once, a punch ``rate`` where the bodies move
+    quasi-statically (in jumps, relaxed: no speed). Raises :class:`InputError` naming the
+    step."""
     mode, open_cycle = cfg.solver.mode, False
     for op in ops:
         where = f"steps[{op.step}]"

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from spongemem.analysis.claims import claims_markdown, evaluate, free_surface, profile_bin
+from spongemem.analysis.claims import (claims_markdown, evaluate, free_surface, pristine_width,
+                                       profile_bin)
 from spongemem.analysis.observables import dent_profile
 from spongemem.analysis.surface import surface_sag
 from spongemem.results.rundir import cycle_energy
@@ -108,7 +109,7 @@ def _wide_lines(run, wide) -> list[str]:
     net = wide["summary"]["config"].get("network") or {}
     rel = Path(wide["dir"]).relative_to(Path(run["dir"]))
     x = np.asarray(wide["x"], float)
-    L0 = float(x[0] + x[-1])          # the bins' centres span the pristine width
+    L0 = pristine_width(wide)
     lines = [f"## The wide sample ({rel}/, claim 7)", "",
              f"The dent's decay length D on {net.get('nx')} x {net.get('ny')} cells of the same "
              f"network (L0 = {_mm(L0)} mm), one cycle in each state from the "
@@ -146,12 +147,13 @@ NOTES_MARK = "<!-- written by spongemem with report.md; redrawn with it -->"
 
 
 def write_report(run, figures, extra: str = "", appendix: str = "", wide=None,
-                 notes: str = "") -> Path:
+                 notes: str = "", claims=None) -> Path:
     """Write ``report.md`` into the run directory and return its path; ``extra`` goes under
     the title, ``appendix`` after the figures (Markdown); ``wide``: a loaded run inside this
     one on a sample wide enough to measure D (the demo's ``wide/``), which decides claim 7
     and gets a section of its own; ``notes``: the run's long notes, written beside it as
-    ``notes.md`` (the report links them from its appendix)."""
+    ``notes.md`` (the report links them from its appendix); ``claims``: the run's
+    :func:`~spongemem.analysis.claims.evaluate`, when the caller has it already."""
     s = run["summary"]
     lines = [f"# spongemem run: {s['config'].get('name', 'run')}", "",
              f"spongemem {s['version']}. All values SI unless a column says otherwise; "
@@ -186,7 +188,7 @@ def write_report(run, figures, extra: str = "", appendix: str = "", wide=None,
     lines += ["| " + " | ".join(r) + " |" for r in cycle_table(run)]
     lines += _budget_lines(run)
     lines += ["", "## The paper's claims (issue 3 numbering; n/a: the run has no such cycles)", "",
-              claims_markdown(evaluate(run, wide))]
+              claims_markdown(claims if claims is not None else evaluate(run, wide))]
     if wide is not None:
         lines += ["", *_wide_lines(run, wide)]
     er = run["erase"]
