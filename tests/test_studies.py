@@ -71,3 +71,24 @@ def test_the_demo_wide_sample_is_the_localisation_study_cycle_in_each_state():
     # longest decay the demo's own sample showed (0.45 mm)
     L0 = WIDE_CELLS[0] * 3 ** 0.5 * L
     assert 0.5 * L0 * (1 - PLASTIC) - 2 * L > 5 * 0.45e-3
+
+
+def test_the_indenter_study_runs_the_demo_protocol_with_each_indenter_and_only_that_changed():
+    from spongemem.demo import demo_config
+    from spongemem.protocol import parse_config
+    from spongemem.studies import indenters as ind
+
+    demo = demo_config(seed=2)
+    seen = set()
+    for name, shape in ind.INDENTERS:
+        cfg = parse_config(ind.config(shape, 2))
+        assert cfg.steps == demo.steps and cfg.network == demo.network
+        assert cfg.solver == demo.solver and cfg.contact == demo.contact
+        (i,) = cfg.indenters
+        size = i.width if i.shape == "flat" else i.diameter
+        seen.add((i.shape, round(size / 5e-4, 9)))
+        assert name.startswith(f"{i.shape} {size / 5e-4:g} l")
+    # the first row is the demo's own punch
+    assert ind.INDENTERS[0][0].endswith("(demo)")
+    assert parse_config(ind.config(ind.INDENTERS[0][1], 2)).indenters == demo.indenters
+    assert len(seen) == len(ind.INDENTERS)

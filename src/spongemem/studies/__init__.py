@@ -1,10 +1,10 @@
 """Parameter studies behind the demo report (issue 3): the demo over network seeds and over
 networks, frictional grip, dent localisation, how the bodies move, return-point memory,
 dissipation against depth, on the demo's sample and on one four times its size, and the
-plate stress during a hold after the compression.
+plate stress during a hold after the compression, and the demo with other indenters.
 
 Each is a script, ``python -m spongemem.studies.NAME`` (seeds, networks, grip, localisation,
-motion, return_point, dissipation, dissipation_scale, dissipation_strain, hold), that prints the
+motion, return_point, dissipation, dissipation_scale, dissipation_strain, hold, indenters), that prints the
 machine and sizes and writes a Markdown table; the tables shipped in
 ``results/`` were made by exactly those commands and go into the demo's report.
 """
@@ -16,7 +16,7 @@ import numpy as np
 
 
 STUDIES = ("seeds", "networks", "grip", "localisation", "motion", "return_point", "dissipation",
-           "dissipation_scale", "dissipation_strain", "hold")
+           "dissipation_scale", "dissipation_strain", "hold", "indenters")
 
 
 def _shipped(name: str):

@@ -1,0 +1,110 @@
+"""The demo's protocol with other indenters (issue 3, claims 2, 4 and 6): does the punch's
+shape or size decide what the shallow indentations keep and how the loop area grows?
+
+The demo's config (elastic and plastic P2, the erase check, plastic P1 to 1 and 3 l, the
+plastic P2 quasi-statically, the plastic P2 with rod-rod mu = 0; its branches in parallel, as
+the demo) on the demo's 10 x 5 honeycomb, network seeds 1-3, with: the demo's flat punch 4 l
+wide, a flat punch 2 l wide, and round indenters (the section of the paper's rod indenter) of
+diameter 3 l (the issue's capsule prototype: radius 1.5 l), 4 l (the paper's small 2 mm
+indenter, its SI fig. 1) and 6 l. At gamma = 0.6 the plates stand 6.9 l apart, so the demo's
+punch covers 58 % of the compressed width, the 2 l punch 29 %. Per run: I_d(surface)/I_c of
+the P1 indentation to 1 l, the weakest plastic cycle with I_c <= 3 l (claim 2), the largest
+frictionless one (claim 3), claim 6's exponent alpha, the most negative F_ind on withdrawal
+(claim 4) and the claims that hold and fail (:func:`spongemem.analysis.claims.evaluate`;
+claim 7 is the wide sample's and is left out). Run::
+
+    python -m spongemem.studies.indenters [--out DIR]
+
+It prints the machine and sizes and writes ``indenters.md`` into DIR (default the shipped
+``results/``).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+import re
+import tempfile
+
+import numpy as np
+
+from spongemem.analysis.claims import evaluate
+from spongemem.demo import BRANCH_START, L, PLASTIC, demo_dict
+from spongemem.studies import run_parallel, run_study
+
+INDENTERS = (("flat 4 l (demo)", {"shape": "flat", "width": 4 * L}),
+             ("flat 2 l", {"shape": "flat", "width": 2 * L}),
+             ("round 3 l", {"shape": "round", "diameter": 3 * L}),
+             ("round 4 l", {"shape": "round", "diameter": 4 * L}),
+             ("round 6 l", {"shape": "round", "diameter": 6 * L}))
+SEEDS = (1, 2, 3)
+
+
+def config(shape: dict, seed: int) -> dict:
+    """The demo's config dict with the indenter ``shape`` (keys of ``[[indenters]]``) on
+    network seed ``seed``, without snapshots."""
+    d = demo_dict(seed=seed)
+    d["indenters"] = [{"name": "indenter", **shape}]
+    d["output"]["snapshots"] = False
+    return d
+
+
+def figures(run, claims) -> dict:
+    """The figures of one run (see the module's docstring); NaN where the run has none."""
+    cyc = run["cycles"]
+    g, mu = np.asarray(cyc["gamma"], float), np.asarray(cyc["mu"], float)
+    Ic = np.asarray(cyc["I_c"], float)
+    ratio = np.asarray(cyc["I_d_surface"], float) / Ic
+    p1 = np.array([str(p) == "P1" for p in cyc["protocol"]])
+    pl = np.isclose(g, PLASTIC) & (mu > 0)
+    shallow = pl & p1 & np.isclose(Ic, L)
+    within = pl & (Ic <= 3 * L * (1 + 1e-6))
+    zero = np.isclose(g, PLASTIC) & (mu == 0)
+    alpha = re.match(r"alpha = ([-0-9.]+)", next(c.measured for c in claims if c.number == 6))
+
+    def pick(f, v):
+        return float(f(v)) if v.size else np.nan
+
+    return {"shallow": pick(np.min, ratio[shallow]), "plastic": pick(np.min, ratio[within]),
+            "zero": pick(np.max, ratio[zero]), "alpha": float(alpha.group(1)) if alpha else np.nan,
+            "F_min": pick(np.nanmin, np.asarray(cyc["F_min"], float)[pl])}
+
+
+def _rows():
+    for name, shape in INDENTERS:
+        for seed in SEEDS:
+            with tempfile.TemporaryDirectory() as tmp:
+                run = run_parallel(config(shape, seed), Path(tmp) / "run", BRANCH_START)[1]
+                claims = [c for c in evaluate(run) if c.number != 7]
+                f = figures(run, claims)
+            yield [name, str(seed), f"{f['shallow']:.3f}", f"{f['plastic']:.3f}",
+                   f"{f['zero']:.3f}", f"{f['alpha']:.2f}", f"{f['F_min'] * 1e3:.3f}",
+                   " ".join(str(c.number) for c in claims if c.status == "holds"),
+                   " ".join(str(c.number) for c in claims if c.status == "fails")]
+
+
+def _footer(rows):
+    """Per indenter, the claims held summed over its seeds (of 8 per run, claim 7 left out).
+
+    Examples
+    --------
+    >>> rows = [["a", "1", *[""] * 5, "1 2 8", "3"], ["a", "2", *[""] * 5, "1 8", "2 3"]]
+    >>> _footer(rows)
+    'Claims holding (of 8 per run, claim 7 left out), summed over seeds: a 5 of 16.'
+    """
+    by: dict[str, list[int]] = {}
+    for r in rows:
+        by.setdefault(r[0], []).append(len(r[7].split()))
+    return ("Claims holding (of 8 per run, claim 7 left out), summed over seeds: "
+            + "; ".join(f"{k} {sum(v)} of {8 * len(v)}" for k, v in by.items()) + ".")
+
+
+def main():
+    run_study(__doc__, "indenters", "The demo's protocol with other indenters",
+              f"demo config (10 x 5 honeycomb, l = {L} m), indenters "
+              f"{', '.join(n for n, _ in INDENTERS)}, network seeds "
+              f"{', '.join(map(str, SEEDS))}",
+              ["indenter", "seed", "I_d/I_c P1 1 l", "weakest plastic <= 3 l", "mu = 0 largest",
+               "alpha", "F_min (mN)", "holds", "fails"], _rows(), footer=_footer)
+
+
+if __name__ == "__main__":
+    main()
