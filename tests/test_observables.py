@@ -108,3 +108,26 @@ def test_footprint():
     assert footprint_half_width("flat", 2e-3, 1e-4) == 1e-3
     assert footprint_half_width("round", 2e-3, 1e-3) == pytest.approx(1e-3)
     assert footprint_half_width("round", 2e-3, 1e-4) == pytest.approx(math.sqrt(1e-6 - 0.81e-6))
+
+
+def test_footprint_contact_of_a_flat_surface_pressed_flat_and_of_a_sawtooth():
+    """A flat surface pressed uniformly by I_c: no roughness, every bin touched, mean push
+    I_c. A sawtooth of peak to valley 2 a pressed by a < I_c < 2 a: the bins above the face
+    are cut to it, the rest untouched; touched and push follow from the tooth's shape."""
+    from spongemem.analysis.observables import footprint_contact
+
+    x = np.linspace(-1e-3, 1e-3, 201)
+    flat = np.zeros_like(x)
+    fc = footprint_contact(x, flat, flat - 3e-4, 0.0, 1e-3, 3e-4, tol=1e-6)
+    assert fc["roughness"] == 0.0 and fc["touched"] == 1.0
+    assert abs(fc["push"] - 3e-4) < 1e-15
+    a, Ic = 2e-4, 1e-4
+    x = np.linspace(-1e-3, 1e-3, 2001)      # 200 bins a tooth
+    saw = a * (2 * np.abs((x / 2e-4) % 1.0 - 0.5) * 2 - 1)     # from -a to +a, period 0.2 mm
+    face = saw.max() - Ic
+    fc = footprint_contact(x, saw, np.minimum(saw, face), 0.0, 1e-3, Ic, tol=1e-9)
+    assert abs(fc["roughness"] - 2 * a) < 1e-12
+    # a triangle wave spends the fraction Ic / (2 a) of its length above the face
+    assert abs(fc["touched"] - Ic / (2 * a)) < 0.01
+    # and the mean cut-off height is the cap triangles' area per length: Ic^2 / (4 a)
+    assert abs(fc["push"] - Ic ** 2 / (4 * a)) < 0.02 * Ic ** 2 / (4 * a)

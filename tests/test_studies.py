@@ -92,3 +92,15 @@ def test_the_indenter_study_runs_the_demo_protocol_with_each_indenter_and_only_t
     assert ind.INDENTERS[0][0].endswith("(demo)")
     assert parse_config(ind.config(ind.INDENTERS[0][1], 2)).indenters == demo.indenters
     assert len(seen) == len(ind.INDENTERS)
+
+
+def test_the_footprint_study_runs_the_demo_p1_alone_with_the_demo_punch():
+    from spongemem.demo import PLASTIC, demo_config
+    from spongemem.protocol import parse_config
+    from spongemem.studies import footprint as fp
+
+    demo, cfg = demo_config(seed=3), parse_config(fp.config(3))
+    assert cfg.network == demo.network and cfg.indenters == demo.indenters
+    assert cfg.solver == demo.solver and cfg.contact == demo.contact
+    (p1,) = cfg.steps
+    assert p1.type == "p1" and p1.gamma == PLASTIC and list(p1.I_c) == list(fp.I_C)

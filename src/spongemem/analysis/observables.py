@@ -178,6 +178,40 @@ def dent_observables(centres, reference, at_max, after, xc: float, half_width: f
             "D_free_err": free["D_err"], "A_free": free["A"]}
 
 
+def footprint_contact(centres, reference, at_max, xc: float, half_width: float, I_c: float,
+                      tol: float) -> dict:
+    """How much of a flat punch's footprint one indentation presses down, from profiles h(x)
+    (m) on bins at ``centres`` (m): the unindented ``reference`` and the surface ``at_max``
+    depth I_c (m); the punch at ``xc`` (m), footprint half-width ``half_width`` (m). The
+    punch's face is taken at the footprint's highest reference point (its first contact)
+    less I_c.
+
+    Returns ``roughness`` (m: the reference's peak to valley over the footprint),
+    ``touched`` (the fraction of the footprint's bins whose surface at maximum depth lies
+    within ``tol``, m, of the face) and ``push`` (m: the mean depth of the surface below the
+    reference over the footprint at maximum depth; I_c on a flat surface pressed flat).
+
+    Examples
+    --------
+    A surface with one bump of 1 mm on a flat bed, pressed 0.5 mm below the bump's top: the
+    bump's bin is pushed 0.5 mm, the rest of the footprint untouched.
+
+    >>> x = np.linspace(-2e-3, 2e-3, 9)
+    >>> ref = np.where(x == 0, 1e-3, 0.0)
+    >>> at_max = np.minimum(ref, 0.5e-3)
+    >>> fc = footprint_contact(x, ref, at_max, 0.0, 2e-3, 0.5e-3, tol=1e-4)
+    >>> round(fc["roughness"] * 1e3, 6), round(fc["touched"], 6), round(fc["push"] * 1e3, 6)
+    (1.0, 0.111111, 0.055556)
+    """
+    c = np.asarray(centres, float)
+    ref, low = np.asarray(reference, float), np.asarray(at_max, float)
+    foot = (np.abs(c - xc) <= max(half_width, 0.5 * (c[1] - c[0]))) & np.isfinite(ref)
+    face = float(np.max(ref[foot])) - I_c
+    return {"roughness": float(np.ptp(ref[foot])),
+            "touched": float(np.mean(low[foot] >= face - tol)),
+            "push": float(np.nanmean(ref[foot] - low[foot]))}
+
+
 def compression_observables(gamma, sigma) -> dict:
     """gamma_c, plateau stress (Pa) and densification onset of a loading curve sigma(gamma).
 

@@ -1,12 +1,13 @@
-"""Parameter studies behind the demo report (issue 3): the demo over network seeds and over
-networks, frictional grip, dent localisation, how the bodies move, return-point memory,
-dissipation against depth, on the demo's sample and on one four times its size, and the
-plate stress during a hold after the compression, and the demo with other indenters.
+"""Parameter studies behind the demo report (issue 3): the demo over network seeds, over
+networks and with other indenters, frictional grip, dent localisation, how the bodies move,
+return-point memory, dissipation against depth (on the demo's sample and on one four times
+its size), the plate stress during a hold after the compression, and how much of its
+footprint a shallow punch presses down.
 
 Each is a script, ``python -m spongemem.studies.NAME`` (seeds, networks, grip, localisation,
-motion, return_point, dissipation, dissipation_scale, dissipation_strain, hold, indenters), that prints the
-machine and sizes and writes a Markdown table; the tables shipped in
-``results/`` were made by exactly those commands and go into the demo's report.
+motion, return_point, dissipation, dissipation_scale, dissipation_strain, hold, indenters,
+footprint), that prints the machine and sizes and writes a Markdown table; the tables shipped
+in ``results/`` were made by exactly those commands and go into the demo's report.
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ import numpy as np
 
 
 STUDIES = ("seeds", "networks", "grip", "localisation", "motion", "return_point", "dissipation",
-           "dissipation_scale", "dissipation_strain", "hold", "indenters")
+           "dissipation_scale", "dissipation_strain", "hold", "indenters", "footprint")
 
 
 def _shipped(name: str):
