@@ -66,14 +66,14 @@ rough by 1.0-2.3 l peak to valley on seeds 1-3: the tops of the buckled cells. A
 the punch touches (within 0.2 l of its face) 53 % of its footprint on every seed and lowers
 the footprint's mean surface by 0.36-0.67 I_c; at 2 and 3 l it touches 79-100 % and lowers
 it by 0.57-0.82 I_c (P1 at the rate). Of that mean push, 15-29 % stays at 1 l and 23-51 % at
-2-3 l. The seed whose footprint is smoothest (seed 2, 1.0 l) is the one
-whose 1 l dent keeps most (0.151 I_c). The paper's depths begin at 1 mm, 2 l. Left out of
-the demo, the 1 l indentation would let claims 2 and 6 hold on seed 1 (seed 2's claim 2
-fails anyway, on a quasi-static cycle that ends 0.16 I_c above the reference). P1 to 2, 2.5
-and 3 l gives alpha = 2.29 +- 0.13, 2.25 +- 0.14 and 2.65 +- 0.40 on seeds 1-3, with every dent
-0.13-0.39 I_c (session 24). But that is a power law over a factor 1.5 in depth, and over 2-6 l
-on the 20 x 10 sample alpha is 2.48-2.70 (dissipation-scale study): the claim would pass by
-the choice of window. The demo keeps its 1 l indentation."""
+2-3 l. The seed whose footprint is smoothest (seed 2, 1.0 l) is the one whose 1 l dent keeps
+most (0.151 I_c). The paper's depths begin at 1 mm, 2 l. Left out of the demo, the 1 l
+indentation would let claims 2 and 6 hold on seed 1 (seed 2's claim 2 fails anyway, on a
+quasi-static cycle that ends 0.16 I_c above the reference). P1 to 2, 2.5 and 3 l gives alpha
+= 2.29 +- 0.13, 2.25 +- 0.14 and 2.65 +- 0.40 on seeds 1-3, with every dent 0.13-0.39 I_c
+(session 24). But that is a power law over a factor 1.5 in depth, and over 2-6 l on the 20 x
+10 sample alpha is 2.48-2.70 (dissipation-scale study): the claim would pass by the choice
+of window. The demo keeps its 1 l indentation."""
 
 
 MOTION_NOTE = """\
