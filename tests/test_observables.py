@@ -118,16 +118,39 @@ def test_footprint_contact_of_a_flat_surface_pressed_flat_and_of_a_sawtooth():
 
     x = np.linspace(-1e-3, 1e-3, 201)
     flat = np.zeros_like(x)
-    fc = footprint_contact(x, flat, flat - 3e-4, 0.0, 1e-3, 3e-4, tol=1e-6)
+    fc = footprint_contact(x, flat, flat - 3e-4, 0.0, 1e-3, -3e-4, tol=1e-6)
     assert fc["roughness"] == 0.0 and fc["touched"] == 1.0
     assert abs(fc["push"] - 3e-4) < 1e-15
     a, Ic = 2e-4, 1e-4
     x = np.linspace(-1e-3, 1e-3, 2001)      # 200 bins a tooth
     saw = a * (2 * np.abs((x / 2e-4) % 1.0 - 0.5) * 2 - 1)     # from -a to +a, period 0.2 mm
     face = saw.max() - Ic
-    fc = footprint_contact(x, saw, np.minimum(saw, face), 0.0, 1e-3, Ic, tol=1e-9)
+    fc = footprint_contact(x, saw, np.minimum(saw, face), 0.0, 1e-3, face, tol=1e-9)
     assert abs(fc["roughness"] - 2 * a) < 1e-12
     # a triangle wave spends the fraction Ic / (2 a) of its length above the face
     assert abs(fc["touched"] - Ic / (2 * a)) < 0.01
     # and the mean cut-off height is the cap triangles' area per length: Ic^2 / (4 a)
     assert abs(fc["push"] - Ic ** 2 / (4 * a)) < 0.02 * Ic ** 2 / (4 * a)
+
+
+def test_footprint_contact_sees_only_its_footprint_and_skips_nan_bins():
+    """A punch 1 mm wide at x = 1 mm pressed 0.1 mm into a flat surface: a tall bump outside
+    its footprint and NaN bins inside change nothing; a tolerance below the gap between the
+    surface and the face counts no bin as touched; no bin in the footprint gives NaN."""
+    from spongemem.analysis.observables import footprint_contact
+
+    x = np.linspace(-3e-3, 3e-3, 61)
+    ref = np.where(np.abs(x + 2e-3) < 2e-4, 2e-3, 0.0)       # a bump at -2 mm
+    inside = np.abs(x - 1e-3) <= 5e-4
+    low = np.where(inside, -1e-4, ref)
+    ref_nan = ref.copy()
+    ref_nan[np.flatnonzero(inside)[:2]] = np.nan
+    for r in (ref, ref_nan):
+        fc = footprint_contact(x, r, low, 1e-3, 5e-4, -1e-4, tol=1e-6)
+        assert fc["roughness"] == 0.0 and fc["touched"] == 1.0
+        assert abs(fc["push"] - 1e-4) < 1e-15
+    # the surface 0.05 mm below the face: within a 0.1 mm tolerance, not within 0.01 mm
+    assert footprint_contact(x, ref, low - 5e-5, 1e-3, 5e-4, -1e-4, tol=1e-4)["touched"] == 1.0
+    assert footprint_contact(x, ref, low - 5e-5, 1e-3, 5e-4, -1e-4, tol=1e-5)["touched"] == 0.0
+    gone = footprint_contact(x, np.where(inside, np.nan, ref), low, 1e-3, 5e-4, -1e-4, tol=1e-6)
+    assert all(np.isnan(v) for v in gone.values())

@@ -49,31 +49,35 @@ interval, so single runs scatter by about 0.1 I_c: compare states over seeds
 
 **The punch** (indenters study, table below, session 24). The demo's protocol with four
 other indenters, seeds 1-3: a flat punch 2 l wide and round ones (the section of the paper's
-rod indenter) of diameter 3 l (the issue's capsule prototype), 4 l (the paper's small 2 mm
-indenter, SI fig. 1) and 6 l. The demo's 4 l flat punch holds the most claims (16 of 24 over
-seeds, claim 7 left out; the others 10-11). It is the only one that keeps 0.1 I_c at 1 l on
-any seed (0.151 and 0.104 on seeds 2 and 3; the others -0.02 to 0.09 on every seed), and the only
-one that grips more than a trace (-0.72 and -5.6 mN on seeds 1 and 2; round indenters -0.004
-mN once in nine runs, the 2 l flat punch -0.014 mN once in three). The other indenters bring
-claim 6 into range on some seeds (2.19 for the 2 l punch on seed 1; 2.05, 2.39 and 2.12 for
-the round 3, 4 and 6 l ones on seeds 3, 3 and 1), but they keep weaker dents, fail claim 3
-on all twelve of their runs and claim 5 on seven. Only the demo's punch holds claims 2 and 6
-together, on seed 3, where claims 3 and 4 fail.
+rod indenter) of diameter 3 l (the issue's capsule prototype, radius 1.5 l), 4 l (the
+paper's small 2 mm indenter, SI fig. 1) and 6 l. At gamma = 0.6 the plates stand 6.9 l
+apart, so the demo's punch covers 58 % of the compressed width. The demo's 4 l flat punch
+holds the most claims (16 of 24 over seeds, claim 7 left out; the others 10-11). It is the
+only one that keeps 0.1 I_c at 1 l on any seed (0.151 and 0.104 on seeds 2 and 3; the others
+-0.02 to 0.09), and the only one that grips more than a trace (-0.72 and -5.6 mN on seeds 1
+and 2; round indenters -0.004 mN once in nine runs, the 2 l flat punch -0.014 mN once in
+three). The other indenters bring claim 6 into range on some seeds (2.19 for the 2 l punch
+on seed 1; 2.05, 2.39 and 2.12 for the round 3, 4 and 6 l ones on seeds 3, 3 and 1), but
+none of them holds claim 2 on any of their twelve runs, and they fail claim 3 on all twelve
+and claim 5 on seven. Only the demo's punch holds claims 2 and 6 together, on seed 3, where
+claims 3 and 4 fail.
 
 **A shallow punch does not press its whole footprint down** (footprint study, table below,
 session 24). The reference surface under the demo's punch at gamma = 0.6 (bins of l/4) is
 rough by 1.0-2.3 l peak to valley on seeds 1-3: the tops of the buckled cells. At I_c = 1 l
-the punch touches (within 0.2 l of its face) 53 % of its footprint on every seed and lowers
-the footprint's mean surface by 0.36-0.67 I_c; at 2 and 3 l it touches 79-100 % and lowers
-it by 0.57-0.82 I_c (P1 at the rate). Of that mean push, 15-29 % stays at 1 l and 23-51 % at
-2-3 l. The seed whose footprint is smoothest (seed 2, 1.0 l) is the one whose 1 l dent keeps
-most (0.151 I_c). The paper's depths begin at 1 mm, 2 l. Left out of the demo, the 1 l
-indentation would let claims 2 and 6 hold on seed 1 (seed 2's claim 2 fails anyway, on a
-quasi-static cycle that ends 0.16 I_c above the reference). P1 to 2, 2.5 and 3 l gives alpha
-= 2.29 +- 0.13, 2.25 +- 0.14 and 2.65 +- 0.40 on seeds 1-3, with every dent 0.13-0.39 I_c
-(session 24). But that is a power law over a factor 1.5 in depth, and over 2-6 l on the 20 x
-10 sample alpha is 2.48-2.70 (dissipation-scale study): the claim would pass by the choice
-of window. The demo keeps its 1 l indentation."""
+the punch reaches (within 0.2 l of its face) 47-53 % of its footprint, 9 or 10 of its 19
+bins, and lowers the footprint's mean surface by 0.36-0.67 I_c; at 2 and 3 l it reaches
+74-100 % and lowers it by 0.57-0.82 I_c (P1 at the rate). Of that mean push, 15-29 % stays
+at 1 l and 23-51 % at 2-3 l. The roughness alone does not order the shallow dents: the
+smoothest footprint (seed 2, 1.0 l) keeps the most at 1 l (0.151 I_c), but the roughest
+(seed 3, 2.3 l) keeps more than seed 1 (0.104 against 0.058). The paper's depths begin at 1
+mm, 2 l. Left out of the demo, the 1 l indentation would let claims 2 and 6 hold on seed 1
+(seed 2's claim 2 fails anyway, on a quasi-static cycle that ends 0.16 I_c above the
+reference). P1 to 2, 2.5 and 3 l gives alpha = 2.29 +- 0.13, 2.25 +- 0.14 and 2.65 +- 0.40
+on seeds 1-3, with every dent 0.13-0.39 I_c (a probe of session 24, not shipped). But that
+is a power law over a factor 1.5 in depth, and over 2-6 l on the 20 x 10 sample alpha is
+2.48-2.70 (dissipation-scale study): the claim would pass by the choice of window. The demo
+keeps its 1 l indentation."""
 
 
 MOTION_NOTE = """\
@@ -526,15 +530,15 @@ SUMMARY = """\
 - **Claim 7** is measured on the 28 x 8 sample in `wide/` (its own report): the demo's
   sample leaves too little free surface beside the punch to constrain D.
 - **Where it differs.** Shallow indentations into the freshly compressed plastic sample
-  spring back: this packing answers a punch of about 1 l elastically and yields from about
-  2 l (the paper's sponge dents from the first millimetre, 2 l). At 1 l the punch touches
-  about half its footprint, on a surface rough by 1.0-2.3 l (footprint study). That is
-  what claim 2 meets at its P1 indentation to 1 l, and what lifts the dissipation exponent
-  (claim 6) above 2: over 1-3 l it measures the onset of that yield. On a sample four times larger, indented to 6 l,
-  the exponent is 2.24-2.36 (seeds 1-3), in the paper's range. The excess is frictional:
-  the friction part of the loops grows as I_c^2.40, the viscous part (numerical damping) as
-  I_c^1.74 (the energy budget above). Other network seeds hold other subsets of the claims
-  (the seeds study), and so do other indenters, flat or round, which hold fewer (the
+  spring back: this packing answers a punch of about 1 l elastically and yields from about 2
+  l (the paper's sponge dents from the first millimetre, 2 l). At 1 l the punch reaches
+  about half its footprint, on a surface rough by 1.0-2.3 l (footprint study). That is what
+  claim 2 meets at its P1 indentation to 1 l, and what lifts the dissipation exponent (claim
+  6) above 2: over 1-3 l it measures the onset of that yield. On a sample four times larger,
+  indented to 6 l, the exponent is 2.24-2.36 (seeds 1-3), in the paper's range. The excess
+  is frictional: the friction part of the loops grows as I_c^2.40, the viscous part
+  (numerical damping) as I_c^1.74 (the energy budget above). Other network seeds hold other
+  subsets of the claims (the seeds study); other indenters, flat or round, hold fewer (the
   indenters study).
 - **At rest?** Held for 50 bending periods after its compression, the demo's sample keeps
   its plate stress within 3e-5 (hold study); the wide sample of claim 7 loses 8 %: it is

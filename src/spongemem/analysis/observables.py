@@ -170,7 +170,7 @@ def dent_observables(centres, reference, at_max, after, xc: float, half_width: f
     """
     c = np.asarray(centres, float)
     ref = np.asarray(reference, float)
-    foot = np.abs(c - xc) <= max(half_width, 0.5 * (c[1] - c[0]))
+    foot = footprint_mask(c, xc, half_width)
     I_d = float(np.nanmean(ref[foot] - np.asarray(after, float)[foot]))
     x, h = dent_profile(c, ref - np.asarray(at_max, float), xc, half_width)
     paper, free = fit_decay(x, h, I=I_c), fit_decay(x, h)
@@ -178,18 +178,26 @@ def dent_observables(centres, reference, at_max, after, xc: float, half_width: f
             "D_free_err": free["D_err"], "A_free": free["A"]}
 
 
-def footprint_contact(centres, reference, at_max, xc: float, half_width: float, I_c: float,
+def footprint_mask(centres, xc: float, half_width: float) -> np.ndarray:
+    """The profile bins (centres in m) under an indenter at ``xc`` (m) with footprint
+    half-width ``half_width`` (m): at least the bin under its axis."""
+    c = np.asarray(centres, float)
+    return np.abs(c - xc) <= max(half_width, 0.5 * (c[1] - c[0]))
+
+
+def footprint_contact(centres, reference, at_max, xc: float, half_width: float, face: float,
                       tol: float) -> dict:
     """How much of a flat punch's footprint one indentation presses down, from profiles h(x)
     (m) on bins at ``centres`` (m): the unindented ``reference`` and the surface ``at_max``
-    depth I_c (m); the punch at ``xc`` (m), footprint half-width ``half_width`` (m). The
-    punch's face is taken at the footprint's highest reference point (its first contact)
-    less I_c.
+    depth, when the punch's face stood at height ``face`` (m); the punch at ``xc`` (m),
+    footprint half-width ``half_width`` (m). For a flat punch only: a round indenter has no
+    face at one height. Bins where either profile is NaN are left out.
 
     Returns ``roughness`` (m: the reference's peak to valley over the footprint),
-    ``touched`` (the fraction of the footprint's bins whose surface at maximum depth lies
-    within ``tol``, m, of the face) and ``push`` (m: the mean depth of the surface below the
-    reference over the footprint at maximum depth; I_c on a flat surface pressed flat).
+    ``touched`` (the fraction of the footprint's bins whose surface at maximum depth reaches
+    up to within ``tol``, m, of the face) and ``push`` (m: the mean depth of the surface
+    below the reference over the footprint at maximum depth; I_c on a flat surface pressed
+    flat). All NaN when no bin of the footprint has both profiles.
 
     Examples
     --------
@@ -203,13 +211,13 @@ def footprint_contact(centres, reference, at_max, xc: float, half_width: float, 
     >>> round(fc["roughness"] * 1e3, 6), round(fc["touched"], 6), round(fc["push"] * 1e3, 6)
     (1.0, 0.111111, 0.055556)
     """
-    c = np.asarray(centres, float)
     ref, low = np.asarray(reference, float), np.asarray(at_max, float)
-    foot = (np.abs(c - xc) <= max(half_width, 0.5 * (c[1] - c[0]))) & np.isfinite(ref)
-    face = float(np.max(ref[foot])) - I_c
+    foot = footprint_mask(centres, xc, half_width) & np.isfinite(ref) & np.isfinite(low)
+    if not foot.any():
+        return {"roughness": math.nan, "touched": math.nan, "push": math.nan}
     return {"roughness": float(np.ptp(ref[foot])),
             "touched": float(np.mean(low[foot] >= face - tol)),
-            "push": float(np.nanmean(ref[foot] - low[foot]))}
+            "push": float(np.mean(ref[foot] - low[foot]))}
 
 
 def compression_observables(gamma, sigma) -> dict:

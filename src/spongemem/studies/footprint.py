@@ -7,7 +7,8 @@ surface as rough as the punch is deep, the first part of the depth only bends th
 cell tops. The demo's P1 at gamma = 0.6 to 1, 2 and 3 l (at the rate, from the erased sample
 each time), network seeds 1-3; per cycle (:func:`spongemem.analysis.observables.
 footprint_contact`): the reference surface's peak to valley under the punch, the part of the
-footprint touched at the deepest point (within 0.2 l of the punch's face), the mean push of
+footprint touched at the deepest point (within 0.2 l of the punch's face, where the run
+recorded it), the mean push of
 the footprint's surface below the reference there, I_d/I_c and I_d over that mean push. Run::
 
     python -m spongemem.studies.footprint [--out DIR]
@@ -42,14 +43,18 @@ def config(seed: int) -> dict:
 
 
 def measure(run) -> list[dict]:
-    """Per cycle of a loaded run: I_c, I_d (surface) (m) and its footprint contact."""
-    cyc, x = run["cycles"], np.asarray(run["x"], float)
+    """Per cycle of a loaded run with one flat punch: I_c, I_d (surface) (m) and its
+    footprint contact, the punch's face where it stood at the cycle's deepest record."""
+    cyc, ser, x = run["cycles"], run["series"], np.asarray(run["x"], float)
+    depth = np.asarray(ser["depth"], float)[:, 0]
+    tip = np.asarray(ser["indenter_position"], float)[:, 0, 1]
     out = []
     for c in range(len(cyc["I_c"])):
-        Ic = float(cyc["I_c"][c])
+        a, b = int(cyc["first_record"][c]), int(cyc["last_record"][c])
+        face = float(tip[a + int(np.argmax(depth[a:b + 1]))])
         fc = footprint_contact(x, cyc["reference"][c], cyc["profile_max"][c], cyc["x"][c],
-                               cyc["half_width"][c], Ic, TOL)
-        out.append({"I_c": Ic, "I_d": float(cyc["I_d_surface"][c]), **fc})
+                               cyc["half_width"][c], face, TOL)
+        out.append({"I_c": float(cyc["I_c"][c]), "I_d": float(cyc["I_d_surface"][c]), **fc})
     return out
 
 

@@ -21,12 +21,11 @@ It prints the machine and sizes and writes ``indenters.md`` into DIR (default th
 from __future__ import annotations
 
 from pathlib import Path
-import re
 import tempfile
 
 import numpy as np
 
-from spongemem.analysis.claims import evaluate
+from spongemem.analysis.claims import dissipation_cycles, evaluate, power_law_exponent
 from spongemem.demo import BRANCH_START, L, PLASTIC, demo_dict
 from spongemem.studies import run_parallel, run_study
 
@@ -47,7 +46,7 @@ def config(shape: dict, seed: int) -> dict:
     return d
 
 
-def figures(run, claims) -> dict:
+def figures(run) -> dict:
     """The figures of one run (see the module's docstring); NaN where the run has none."""
     cyc = run["cycles"]
     g, mu = np.asarray(cyc["gamma"], float), np.asarray(cyc["mu"], float)
@@ -55,16 +54,18 @@ def figures(run, claims) -> dict:
     ratio = np.asarray(cyc["I_d_surface"], float) / Ic
     p1 = np.array([str(p) == "P1" for p in cyc["protocol"]])
     pl = np.isclose(g, PLASTIC) & (mu > 0)
-    shallow = pl & p1 & np.isclose(Ic, L)
+    shallow = pl & p1 & np.isclose(Ic, L, rtol=1e-6, atol=0.0)
     within = pl & (Ic <= 3 * L * (1 + 1e-6))
     zero = np.isclose(g, PLASTIC) & (mu == 0)
-    alpha = re.match(r"alpha = ([-0-9.]+)", next(c.measured for c in claims if c.number == 6))
+    found = dissipation_cycles(run)           # claim 6's cycles and its fit
+    dE = np.asarray(cyc["dissipated_energy"], float)
+    alpha = power_law_exponent(Ic[found[1]], dE[found[1]])[0] if found else np.nan
 
     def pick(f, v):
         return float(f(v)) if v.size else np.nan
 
     return {"shallow": pick(np.min, ratio[shallow]), "plastic": pick(np.min, ratio[within]),
-            "zero": pick(np.max, ratio[zero]), "alpha": float(alpha.group(1)) if alpha else np.nan,
+            "zero": pick(np.max, ratio[zero]), "alpha": float(alpha),
             "F_min": pick(np.nanmin, np.asarray(cyc["F_min"], float)[pl])}
 
 
@@ -74,7 +75,7 @@ def _rows():
             with tempfile.TemporaryDirectory() as tmp:
                 run = run_parallel(config(shape, seed), Path(tmp) / "run", BRANCH_START)[1]
                 claims = [c for c in evaluate(run) if c.number != 7]
-                f = figures(run, claims)
+                f = figures(run)
             yield [name, str(seed), f"{f['shallow']:.3f}", f"{f['plastic']:.3f}",
                    f"{f['zero']:.3f}", f"{f['alpha']:.2f}", f"{f['F_min'] * 1e3:.3f}",
                    " ".join(str(c.number) for c in claims if c.status == "holds"),
