@@ -63,6 +63,34 @@ def by_motion(rows, motions, value, status_col=4):
     return out
 
 
+def claim_cells(claims) -> list[str]:
+    """The two table cells of a run's claims: the numbers that hold, and those that fail."""
+    return [" ".join(str(c.number) for c in claims if c.status == status)
+            for status in ("holds", "fails")]
+
+
+def claims_footer(rows, held: int) -> str:
+    """Per group (the rows' first cell), the claims held summed over its rows (seeds), from
+    the :func:`claim_cells` in columns ``held`` and ``held + 1``, and claim by claim.
+
+    Examples
+    --------
+    >>> rows = [["a", "1", "1 2 8", "3"], ["a", "2", "1 8", "2 3"]]
+    >>> claims_footer(rows, 2)
+    'Claims held, summed over seeds: a 5 of 8 (claim 1: 2/2, 2: 1/2, 3: 0/2, 8: 2/2).'
+    """
+    out = []
+    for name in dict.fromkeys(r[0] for r in rows):
+        mine = [r for r in rows if r[0] == name]
+        have = [set(r[held].split()) for r in mine]
+        judged = [h | set(r[held + 1].split()) for h, r in zip(have, mine)]
+        nums = sorted(set().union(*judged), key=int)
+        per = ", ".join(f"{'claim ' if i == 0 else ''}{k}: {sum(k in h for h in have)}/"
+                        f"{sum(k in j for j in judged)}" for i, k in enumerate(nums))
+        out.append(f"{name} {sum(map(len, have))} of {sum(map(len, judged))} ({per})")
+    return "Claims held, summed over seeds: " + "; ".join(out) + "."
+
+
 def run_parallel(d: dict, work, start=None):
     """Run the config dict ``d`` into the run directory ``work`` with its branches in
     parallel (one worker process per branch, at most the cores, started in ``start``'s

@@ -27,7 +27,7 @@ import numpy as np
 
 from spongemem.analysis.claims import dissipation_cycles, evaluate, power_law_exponent
 from spongemem.demo import BRANCH_START, L, PLASTIC, demo_dict
-from spongemem.studies import run_parallel, run_study
+from spongemem.studies import claim_cells, claims_footer, run_parallel, run_study
 
 INDENTERS = (("flat 4 l (demo)", {"shape": "flat", "width": 4 * L}),
              ("flat 2 l", {"shape": "flat", "width": 2 * L}),
@@ -78,24 +78,7 @@ def _rows():
                 f = figures(run)
             yield [name, str(seed), f"{f['shallow']:.3f}", f"{f['plastic']:.3f}",
                    f"{f['zero']:.3f}", f"{f['alpha']:.2f}", f"{f['F_min'] * 1e3:.3f}",
-                   " ".join(str(c.number) for c in claims if c.status == "holds"),
-                   " ".join(str(c.number) for c in claims if c.status == "fails")]
-
-
-def _footer(rows):
-    """Per indenter, the claims held summed over its seeds (of 8 per run, claim 7 left out).
-
-    Examples
-    --------
-    >>> rows = [["a", "1", *[""] * 5, "1 2 8", "3"], ["a", "2", *[""] * 5, "1 8", "2 3"]]
-    >>> _footer(rows)
-    'Claims holding (of 8 per run, claim 7 left out), summed over seeds: a 5 of 16.'
-    """
-    by: dict[str, list[int]] = {}
-    for r in rows:
-        by.setdefault(r[0], []).append(len(r[7].split()))
-    return ("Claims holding (of 8 per run, claim 7 left out), summed over seeds: "
-            + "; ".join(f"{k} {sum(v)} of {8 * len(v)}" for k, v in by.items()) + ".")
+                   *claim_cells(claims)]
 
 
 def main():
@@ -104,7 +87,8 @@ def main():
               f"{', '.join(n for n, _ in INDENTERS)}, network seeds "
               f"{', '.join(map(str, SEEDS))}",
               ["indenter", "seed", "I_d/I_c P1 1 l", "weakest plastic <= 3 l", "mu = 0 largest",
-               "alpha", "F_min (mN)", "holds", "fails"], _rows(), footer=_footer)
+               "alpha", "F_min (mN)", "holds", "fails"], _rows(),
+              footer=lambda rows: claims_footer(rows, 7))
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ from spongemem.analysis.claims import evaluate
 from spongemem.demo import BRANCH_START, ELASTIC, L, PLASTIC, demo_dict
 from spongemem.protocol import parse_config
 from spongemem.protocol.steps import build_network
-from spongemem.studies import run_parallel, run_study
+from spongemem.studies import claim_cells, claims_footer, run_parallel, run_study
 
 NETWORKS = (("honeycomb y", {}), ("honeycomb x", {"orientation": "x"}),
             ("Voronoi", {"kind": "voronoi"}), ("re-entrant", {"kind": "reentrant"}))
@@ -128,29 +128,7 @@ def _rows():
             yield [name, str(seed), f"{f['H01']:.2f}", f"{f['H06']:.2f}",
                    f"{f['gap'] * 1e3:.2f}", f"{f['gamma_c']:.3f}", f"{f['elastic']:.3f}",
                    f"{f['plastic']:.3f}", f"{f['zero']:.3f}", f"{f['F_min'] * 1e3:.3f}",
-                   " ".join(str(c.number) for c in claims if c.status == "holds"),
-                   " ".join(str(c.number) for c in claims if c.status == "fails")]
-
-
-def _footer(rows):
-    """Per network, the claims held summed over its seeds.
-
-    Examples
-    --------
-    >>> rows = [["a", "1", *[""] * 8, "1 2 8", "3"], ["a", "2", *[""] * 8, "1 8", "2 3"]]
-    >>> _footer(rows)
-    'Claims held, summed over seeds: a 5 of 8 (claim 1: 2/2, 2: 1/2, 3: 0/2, 8: 2/2).'
-    """
-    out = []
-    for name in dict.fromkeys(r[0] for r in rows):
-        mine = [r for r in rows if r[0] == name]
-        held = [set(r[10].split()) for r in mine]
-        judged = [h | set(r[11].split()) for h, r in zip(held, mine)]
-        nums = sorted(set().union(*judged), key=int)
-        per = ", ".join(f"{'claim ' if i == 0 else ''}{k}: {sum(k in h for h in held)}/"
-                        f"{sum(k in j for j in judged)}" for i, k in enumerate(nums))
-        out.append(f"{name} {sum(map(len, held))} of {sum(map(len, judged))} ({per})")
-    return "Claims held, summed over seeds: " + "; ".join(out) + "."
+                   *claim_cells(claims)]
 
 
 def main():
@@ -159,7 +137,8 @@ def main():
               f"{', '.join(n for n, _ in NETWORKS)}; network seeds {list(SEEDS)}",
               ["network", "seed", "H/H0 at 0.1", "H/H0 at 0.6", "floor gap at 0.6 (mm)",
                "gamma_c", "elastic I_d/I_c", "plastic I_d/I_c (min)", "mu = 0 I_d/I_c (max)",
-               "min F_ind (mN)", "claims held", "claims failed"], _rows(), footer=_footer)
+               "min F_ind (mN)", "claims held", "claims failed"], _rows(),
+              footer=lambda rows: claims_footer(rows, 10))
     figure(out / "networks.png")
     print(f"wrote {out / 'networks.png'}")
 
